@@ -1,0 +1,129 @@
+// Benchmark of the errors and scores stages on the golden case.
+//   bench_eval [DATASETS_PATH [RESULTS_CSV]] [--reps N]
+// Prints, per error type, wall time per estimate and per estimate-GT pair with
+// 1 thread and with all threads (measured in this run), and the scores stage.
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "eval/bop19.h"
+#include "eval/errors_stage.h"
+#include "eval/scores_stage.h"
+#include "render/renderer.h"
+
+using namespace bopeval;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Seconds(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
+
+size_t Pairs(const ErrorSet& s) {
+  size_t n = 0;
+  for (const auto& [id, recs] : s.scenes)
+    for (const auto& r : recs) n += r.errors.size();
+  return n;
+}
+
+size_t Estimates(const ErrorSet& s) {
+  size_t n = 0;
+  for (const auto& [id, recs] : s.scenes) n += recs.size();
+  return n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::filesystem::path datasets = "tests/data/golden/dev";
+  std::filesystem::path csv;
+  int reps = 20;
+  int pos = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--reps" && i + 1 < argc) {
+      reps = std::stoi(argv[++i]);
+    } else if (pos == 0) {
+      datasets = a;
+      ++pos;
+    } else {
+      csv = a;
+    }
+  }
+  if (csv.empty()) csv = datasets / "results/synth_icmi-test.csv";
+  DatasetLoadOptions lo;
+  lo.datasets_path = datasets;
+  const ResultFileName name = ParseResultFileName(csv);
+  const DatasetData data = LoadDatasetData(name.dataset, name.split, name.split_type, lo);
+  const ResultsData results = LoadResults(csv, data);
+  Renderer renderer;
+  for (const auto& [id, m] : data.models) renderer.AddModel(m);
+  const int hw = tbb::info::default_concurrency();
+  fmt::print("golden case: {} rows, reps {}, threads 1 and {}\n", results.estimates.size(), reps,
+             hw);
+  fmt::print(
+      "| stage | estimates | est-GT pairs | 1 thread ms/est | 1 thread ms/pair | {} threads ms/est "
+      "|\n",
+      hw);
+  fmt::print("| --- | --- | --- | --- | --- | --- |\n");
+  for (ErrorType t :
+       {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAdd, ErrorType::kAdi}) {
+    ErrorsOptions eo;
+    eo.quiet = true;
+    eo.renderer = &renderer;
+    eo.vsd_delta = data.params.vsd_delta;
+    double per_thread_count[2] = {0, 0};
+    size_t n_est = 0, n_pairs = 0;
+    for (int k = 0; k < 2; ++k) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, k == 0 ? 1 : hw);
+      ComputeErrors(data, results, t, eo);  // warm-up
+      const auto t0 = Clock::now();
+      for (int r = 0; r < reps; ++r) {
+        const ErrorSet s = ComputeErrors(data, results, t, eo);
+        n_est = Estimates(s);
+        n_pairs = Pairs(s);
+      }
+      per_thread_count[k] = Seconds(t0) / reps;
+    }
+    fmt::print("| {} errors | {} | {} | {:.4f} | {:.4f} | {:.4f} |\n", ErrorTypeName(t), n_est,
+               n_pairs, 1e3 * per_thread_count[0] / n_est, 1e3 * per_thread_count[0] / n_pairs,
+               1e3 * per_thread_count[1] / n_est);
+  }
+  // Scores stage: matching + recalls for the 10 MSSD thresholds.
+  {
+    ErrorsOptions eo;
+    eo.quiet = true;
+    const ErrorSet set = ComputeErrors(data, results, ErrorType::kMssd, eo);
+    const GtValidity valid = ComputeGtValidity(data, {});
+    const auto t0 = Clock::now();
+    for (int r = 0; r < reps; ++r) {
+      const ErrorSet norm = NormalizedErrors(set, data);
+      for (double th : DefaultThresholds(ErrorType::kMssd)) {
+        const auto m = MatchErrors(norm, data, valid, {th}, -1);
+        CalcLocalizationScores(m, data, -1);
+      }
+    }
+    const double s = Seconds(t0) / reps;
+    fmt::print("| scores (10 thresholds) | {} | {} | {:.4f} | {:.4f} | - |\n", Estimates(set),
+               Pairs(set), 1e3 * s / Estimates(set), 1e3 * s / Pairs(set));
+  }
+  // Whole `bopeval eval` (vsd, mssd, mspd; all files written), all threads.
+  {
+    EvalOptions opt;
+    opt.datasets_path = datasets;
+    opt.out_dir = std::filesystem::temp_directory_path() / "bopeval_bench_eval";
+    opt.quiet = true;
+    RunEval(csv, opt);  // warm-up
+    const int n = std::max(1, reps / 4);
+    const auto t0 = Clock::now();
+    for (int r = 0; r < n; ++r) RunEval(csv, opt);
+    fmt::print("\nwhole eval (vsd,mssd,mspd incl. loading and writing): {:.3f} s\n",
+               Seconds(t0) / n);
+  }
+  return 0;
+}

@@ -1,0 +1,38 @@
+// Depth images (16-bit PNG/TIFF) and binary masks.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace bopeval {
+
+// Row-major float image; depth in mm, 0 = no measurement.
+struct DepthImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> data;
+  float at(int x, int y) const { return data[static_cast<size_t>(y) * width + x]; }
+  float& at(int x, int y) { return data[static_cast<size_t>(y) * width + x]; }
+};
+
+// Reads a 16-bit single-channel depth image and converts it to mm as
+// bop_toolkit does: float32(raw) * float32(depth_scale). Throws InputError for a
+// missing file, a non-16-bit image or (when expected_* > 0) a size mismatch.
+DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
+                          int expected_width = 0, int expected_height = 0);
+
+// Binary mask (0/255 in files). Row-major, 1 byte per pixel.
+struct Mask {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> data;
+};
+Mask LoadMask(const std::filesystem::path& path);
+// 8-bit PNG with 0/255 values; written atomically.
+void SaveMaskPng(const std::filesystem::path& path, const Mask& mask);
+// 16-bit PNG depth: round(depth_mm / depth_scale); written atomically.
+void SaveDepthPng(const std::filesystem::path& path, const DepthImage& depth_mm,
+                  double depth_scale);
+
+}  // namespace bopeval

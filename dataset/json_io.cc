@@ -1,0 +1,307 @@
+#include "dataset/json_io.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "dataset/input_error.h"
+
+namespace bopeval {
+namespace {
+
+constexpr const char* kInf = "__bopeval_Infinity__";
+constexpr const char* kNegInf = "__bopeval_-Infinity__";
+constexpr const char* kNan = "__bopeval_NaN__";
+
+// Replaces the bare tokens Infinity, -Infinity, NaN (outside strings) with
+// sentinel strings that nlohmann can parse.
+std::string ReplaceNonFiniteTokens(const std::string& in) {
+  std::string out;
+  out.reserve(in.size() + 16);
+  bool in_string = false;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const char c = in[i];
+    if (in_string) {
+      out.push_back(c);
+      if (c == '\\' && i + 1 < in.size()) {
+        out.push_back(in[++i]);
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      out.push_back(c);
+    } else if (in.compare(i, 8, "Infinity") == 0) {
+      out += fmt::format("\"{}\"", kInf);
+      i += 7;
+    } else if (in.compare(i, 9, "-Infinity") == 0) {
+      out += fmt::format("\"{}\"", kNegInf);
+      i += 8;
+    } else if (in.compare(i, 3, "NaN") == 0) {
+      out += fmt::format("\"{}\"", kNan);
+      i += 2;
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+void RestoreNonFinite(Json& j) {
+  if (j.is_string()) {
+    const auto& s = j.get_ref<const std::string&>();
+    if (s == kInf) {
+      j = std::numeric_limits<double>::infinity();
+    } else if (s == kNegInf) {
+      j = -std::numeric_limits<double>::infinity();
+    } else if (s == kNan) {
+      j = std::numeric_limits<double>::quiet_NaN();
+    }
+  } else if (j.is_array() || j.is_object()) {
+    for (auto& v : j) RestoreNonFinite(v);
+  }
+}
+
+bool ParseIntKey(const std::string& s, long long* v) {
+  if (s.empty()) return false;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  auto r = std::from_chars(b, e, *v);
+  return r.ec == std::errc() && r.ptr == e;
+}
+
+void DumpTo(const Json& v, std::string& out);
+
+// Keys in Python's sorted() order: numeric when every key is an integer
+// (bop_toolkit's dicts keyed by int ids), lexicographic otherwise.
+std::vector<std::pair<std::string, const Json*>> SortedItems(const Json& v) {
+  std::vector<std::pair<std::string, const Json*>> items;
+  items.reserve(v.size());
+  bool all_int = true;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    long long k;
+    if (!ParseIntKey(it.key(), &k)) all_int = false;
+    items.emplace_back(it.key(), &it.value());
+  }
+  std::stable_sort(items.begin(), items.end(), [all_int](const auto& a, const auto& b) {
+    if (all_int) {
+      long long ka = 0, kb = 0;
+      ParseIntKey(a.first, &ka);
+      ParseIntKey(b.first, &kb);
+      return ka < kb;
+    }
+    return a.first < b.first;
+  });
+  return items;
+}
+
+void DumpObject(const Json& v, std::string& out) {
+  const auto items = SortedItems(v);
+  out.push_back('{');
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (i) out += ", ";
+    DumpTo(Json(items[i].first), out);
+    out += ": ";
+    DumpTo(*items[i].second, out);
+  }
+  out.push_back('}');
+}
+
+void DumpTo(const Json& v, std::string& out) {
+  switch (v.type()) {
+    case Json::value_t::null:
+      out += "null";
+      break;
+    case Json::value_t::boolean:
+      out += v.get<bool>() ? "true" : "false";
+      break;
+    case Json::value_t::number_integer:
+      out += std::to_string(v.get<long long>());
+      break;
+    case Json::value_t::number_unsigned:
+      out += std::to_string(v.get<unsigned long long>());
+      break;
+    case Json::value_t::number_float:
+      out += PyFloatRepr(v.get<double>());
+      break;
+    case Json::value_t::string:
+      // ensure_ascii=True in Python; bop files hold ASCII keys and values.
+      out += v.dump(-1, ' ', true);
+      break;
+    case Json::value_t::array: {
+      out.push_back('[');
+      bool first = true;
+      for (const auto& e : v) {
+        if (!first) out += ", ";
+        first = false;
+        DumpTo(e, out);
+      }
+      out.push_back(']');
+      break;
+    }
+    case Json::value_t::object:
+      DumpObject(v, out);
+      break;
+    default:
+      throw std::logic_error("PyDumps: unsupported JSON value type");
+  }
+}
+
+int LineOfByte(const std::string& text, size_t byte) {
+  byte = std::min(byte, text.size());
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + byte, '\n'));
+}
+
+}  // namespace
+
+std::string PyFloatRepr(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  if (v == 0.0) return std::signbit(v) ? "-0.0" : "0.0";
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific);
+  std::string s(buf, r.ptr);
+  // s = [-]d[.ddd]e(+|-)XX
+  bool neg = false;
+  if (s[0] == '-') {
+    neg = true;
+    s.erase(0, 1);
+  }
+  const size_t epos = s.find('e');
+  const int exp10 = std::stoi(s.substr(epos + 1));
+  std::string mant = s.substr(0, epos);
+  std::string digits;
+  for (char c : mant)
+    if (c != '.') digits.push_back(c);
+  const int decpt = exp10 + 1;  // position of the decimal point in digits
+  std::string res;
+  if (decpt > -4 && decpt <= 16) {
+    if (decpt <= 0) {
+      res = "0." + std::string(-decpt, '0') + digits;
+    } else if (decpt >= static_cast<int>(digits.size())) {
+      res = digits + std::string(decpt - digits.size(), '0') + ".0";
+    } else {
+      res = digits.substr(0, decpt) + "." + digits.substr(decpt);
+    }
+  } else {
+    res = digits.substr(0, 1);
+    if (digits.size() > 1) res += "." + digits.substr(1);
+    const int e = decpt - 1;
+    res += fmt::format("e{}{:02d}", e < 0 ? '-' : '+', std::abs(e));
+  }
+  return neg ? "-" + res : res;
+}
+
+std::string PyDumps(const Json& v) {
+  std::string out;
+  DumpTo(v, out);
+  return out;
+}
+
+std::string BopJsonText(const Json& content) {
+  std::string out;
+  if (content.is_object()) {
+    const auto items = SortedItems(content);
+    out += "{\n";
+    for (size_t i = 0; i < items.size(); ++i) {
+      out += fmt::format("  \"{}\": {}", items[i].first, PyDumps(*items[i].second));
+      if (i + 1 != items.size()) out += ",";
+      out += "\n";
+    }
+    out += "}";
+  } else if (content.is_array()) {
+    out += "[\n";
+    for (size_t i = 0; i < content.size(); ++i) {
+      out += "  " + PyDumps(content[i]);
+      if (i + 1 != content.size()) out += ",";
+      out += "\n";
+    }
+    out += "]";
+  } else {
+    out = PyDumps(content);
+  }
+  return out;
+}
+
+Json ParseJsonText(const std::string& text, const std::string& source_name) {
+  const std::string prepared = ReplaceNonFiniteTokens(text);
+  Json j;
+  try {
+    j = Json::parse(prepared);
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string msg = e.what();
+    const size_t p = msg.find("parse error");
+    if (p != std::string::npos) msg = msg.substr(p);
+    throw InputError(source_name, LineOfByte(prepared, e.byte), "", "malformed JSON: " + msg);
+  }
+  RestoreNonFinite(j);
+  return j;
+}
+
+std::string ReadFileText(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path.string(), 0, "", "cannot open file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+Json LoadJsonFile(const std::filesystem::path& path) {
+  return ParseJsonText(ReadFileText(path), path.string());
+}
+
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + fmt::format(".tmp{}", static_cast<long>(::getpid()));
+  {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+    // No fsync: the rename makes the file appear whole or not at all for
+    // readers and after a crash of bopeval; durability on power loss is the
+    // file system's.
+    const bool ok = n == text.size() && std::fflush(f) == 0;
+    std::fclose(f);
+    if (!ok) {
+      fs::remove(tmp);
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  fs::rename(tmp, path);
+}
+
+double JsonNumber(const Json& j, const std::string& file, const std::string& field) {
+  if (!j.is_number()) throw InputError(file, 0, field, "expected a number, got " + j.dump());
+  return j.get<double>();
+}
+
+int JsonInt(const Json& j, const std::string& file, const std::string& field) {
+  if (j.is_number_integer()) return j.get<int>();
+  if (j.is_number_float()) {
+    const double d = j.get<double>();
+    if (std::floor(d) == d && std::abs(d) < 2e9) return static_cast<int>(d);
+  }
+  throw InputError(file, 0, field, "expected an integer, got " + j.dump());
+}
+
+const Json& JsonMember(const Json& obj, const std::string& key, const std::string& file,
+                       const std::string& context) {
+  if (!obj.is_object()) throw InputError(file, 0, context, "expected a JSON object");
+  auto it = obj.find(key);
+  if (it == obj.end())
+    throw InputError(file, 0, context.empty() ? key : context + "." + key, "missing field");
+  return *it;
+}
+
+}  // namespace bopeval

@@ -1,0 +1,47 @@
+// JSON as bop_toolkit reads and writes it.
+//
+// Reading accepts Python's non-standard tokens Infinity, -Infinity and NaN
+// (bop_toolkit writes them for non-finite errors). Writing reproduces
+// bop_toolkit's inout.save_json byte for byte: a top-level list gets one
+// element per line, a top-level dict one key per line, nested values are
+// json.dumps(sort_keys=True) with ", " and ": " separators, floats use
+// Python's repr (shortest round-trip) and integer-like keys sort
+// numerically, as Python sorts the int keys bop_toolkit uses.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace bopeval {
+
+using Json = nlohmann::ordered_json;
+
+// Parses a JSON file; Infinity/-Infinity/NaN become doubles. Throws
+// InputError naming the file and line on a missing file or bad syntax.
+Json LoadJsonFile(const std::filesystem::path& path);
+Json ParseJsonText(const std::string& text, const std::string& source_name);
+
+// Python repr() of a double: "0.1", "1.0", "1e-05", "Infinity", "NaN".
+std::string PyFloatRepr(double v);
+
+// json.dumps(v, sort_keys=True).
+std::string PyDumps(const Json& v);
+
+// inout.save_json layout (see above).
+std::string BopJsonText(const Json& content);
+
+// Writes text to path atomically: a temporary file in the same folder,
+// flushed, then renamed over path. Creates parent folders.
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
+
+// Reads a whole file; InputError when it cannot be read.
+std::string ReadFileText(const std::filesystem::path& path);
+
+// Helpers that validate and name the field on failure.
+double JsonNumber(const Json& j, const std::string& file, const std::string& field);
+int JsonInt(const Json& j, const std::string& file, const std::string& field);
+const Json& JsonMember(const Json& obj, const std::string& key, const std::string& file,
+                       const std::string& context);
+
+}  // namespace bopeval

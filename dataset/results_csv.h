@@ -1,0 +1,46 @@
+// The BOP'19 results CSV: scene_id,im_id,obj_id,score,R,t,time.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace bopeval {
+
+struct Estimate {
+  int scene_id = 0;
+  int im_id = 0;
+  int obj_id = 0;
+  double score = 0.0;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_R_m2c, row-major in the file
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // cam_t_m2c, mm
+  double time = -1.0;                               // s for the whole image; < 0 = unknown
+  int line = 0;                                     // 1-based line in the file
+};
+
+struct CsvOptions {
+  // Max |R^T R - I| element and |det R - 1| accepted as a rotation. bop_toolkit
+  // does not check; 1e-3 accepts the 6-decimal rotations real submissions write.
+  double rotation_tolerance = 1e-3;
+};
+
+// Parses the file with bop_toolkit's rules (header only on line 1, exactly
+// 7 fields, no blank lines) plus validation: numbers must be finite, R a
+// rotation. Throws InputError naming the file, line and field.
+std::vector<Estimate> LoadResultsCsv(const std::filesystem::path& path, const CsvOptions& opt = {});
+std::vector<Estimate> ParseResultsCsv(const std::string& text, const std::string& file,
+                                      const CsvOptions& opt = {});
+
+// Writes estimates as a results CSV (with header); shortest round-trip numbers.
+std::string ResultsCsvText(const std::vector<Estimate>& ests);
+
+struct TimingInfo {
+  bool available = true;          // false if any row has a negative time
+  double average_per_image = -1;  // numpy mean over images in first-appearance order
+};
+// bop_toolkit's check_consistent_timings: per-image times must agree within
+// 0.001 s. Throws InputError naming the first disagreeing line.
+TimingInfo CheckTimings(const std::vector<Estimate>& ests, const std::string& file);
+
+}  // namespace bopeval

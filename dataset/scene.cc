@@ -1,0 +1,144 @@
+#include "dataset/scene.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+
+namespace bopeval {
+namespace {
+
+int ImKey(const std::string& key, const std::string& file) {
+  try {
+    size_t pos = 0;
+    const int v = std::stoi(key, &pos);
+    if (pos == key.size()) return v;
+  } catch (...) {
+  }
+  throw InputError(file, 0, key, "image key is not an integer im_id");
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> ReadVec(const Json& j, const std::string& file, const std::string& f) {
+  if (!j.is_array() || j.size() != N)
+    throw InputError(file, 0, f, fmt::format("expected {} numbers", N));
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) {
+    v[i] = JsonNumber(j[i], file, f);
+    if (!std::isfinite(v[i])) throw InputError(file, 0, f, "non-finite value");
+  }
+  return v;
+}
+
+Eigen::Matrix3d ReadMat3(const Json& j, const std::string& file, const std::string& f) {
+  const Eigen::Matrix<double, 9, 1> v = ReadVec<9>(j, file, f);
+  Eigen::Matrix3d m;
+  m << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+  return m;
+}
+
+}  // namespace
+
+SceneCamera LoadSceneCamera(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const Json j = LoadJsonFile(path);
+  if (!j.is_object()) throw InputError(file, 1, "", "expected a JSON object keyed by im_id");
+  SceneCamera out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const int im_id = ImKey(it.key(), file);
+    const std::string ctx = it.key();
+    CameraInfo cam;
+    if (it->contains("cam_K") && it->contains("cam_model"))
+      throw InputError(file, 0, ctx, "both cam_K and cam_model are present");
+    cam.K = ReadMat3(JsonMember(*it, "cam_K", file, ctx), file, ctx + ".cam_K");
+    if (it->contains("depth_scale")) {
+      cam.depth_scale = JsonNumber((*it)["depth_scale"], file, ctx + ".depth_scale");
+      if (!(cam.depth_scale > 0) || !std::isfinite(cam.depth_scale))
+        throw InputError(file, 0, ctx + ".depth_scale", "must be a positive number");
+    }
+    out[im_id] = cam;
+  }
+  return out;
+}
+
+SceneGt LoadSceneGt(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const Json j = LoadJsonFile(path);
+  if (!j.is_object()) throw InputError(file, 1, "", "expected a JSON object keyed by im_id");
+  SceneGt out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const int im_id = ImKey(it.key(), file);
+    if (!it->is_array()) throw InputError(file, 0, it.key(), "expected a list of GT instances");
+    std::vector<GtInstance> insts;
+    for (size_t g = 0; g < it->size(); ++g) {
+      const std::string ctx = fmt::format("{}[{}]", it.key(), g);
+      const Json& e = (*it)[g];
+      GtInstance gt;
+      gt.obj_id = JsonInt(JsonMember(e, "obj_id", file, ctx), file, ctx + ".obj_id");
+      gt.cam_R_m2c = ReadMat3(JsonMember(e, "cam_R_m2c", file, ctx), file, ctx + ".cam_R_m2c");
+      gt.cam_t_m2c = ReadVec<3>(JsonMember(e, "cam_t_m2c", file, ctx), file, ctx + ".cam_t_m2c");
+      insts.push_back(gt);
+    }
+    out[im_id] = std::move(insts);
+  }
+  return out;
+}
+
+SceneGtInfo LoadSceneGtInfo(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const Json j = LoadJsonFile(path);
+  if (!j.is_object()) throw InputError(file, 1, "", "expected a JSON object keyed by im_id");
+  SceneGtInfo out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const int im_id = ImKey(it.key(), file);
+    if (!it->is_array()) throw InputError(file, 0, it.key(), "expected a list");
+    std::vector<GtInfo> infos;
+    for (size_t g = 0; g < it->size(); ++g) {
+      const std::string ctx = fmt::format("{}[{}]", it.key(), g);
+      const Json& e = (*it)[g];
+      GtInfo gi;
+      gi.visib_fract =
+          JsonNumber(JsonMember(e, "visib_fract", file, ctx), file, ctx + ".visib_fract");
+      if (e.contains("px_count_all"))
+        gi.px_count_all = JsonInt(e["px_count_all"], file, ctx + ".px_count_all");
+      if (e.contains("px_count_valid"))
+        gi.px_count_valid = JsonInt(e["px_count_valid"], file, ctx + ".px_count_valid");
+      if (e.contains("px_count_visib"))
+        gi.px_count_visib = JsonInt(e["px_count_visib"], file, ctx + ".px_count_visib");
+      for (const char* key : {"bbox_obj", "bbox_visib"}) {
+        if (!e.contains(key)) continue;
+        const Json& b = e[key];
+        if (!b.is_array() || b.size() != 4)
+          throw InputError(file, 0, ctx + "." + key, "expected 4 integers");
+        auto& dst = std::string(key) == "bbox_obj" ? gi.bbox_obj : gi.bbox_visib;
+        for (int c = 0; c < 4; ++c) dst[c] = JsonInt(b[c], file, ctx + "." + key);
+      }
+      infos.push_back(gi);
+    }
+    out[im_id] = std::move(infos);
+  }
+  return out;
+}
+
+std::string SceneGtInfoJsonText(const SceneGtInfo& info) {
+  Json root = Json::object();
+  for (const auto& [im_id, list] : info) {
+    Json arr = Json::array();
+    for (const GtInfo& g : list) {
+      Json e = Json::object();
+      e["bbox_obj"] = g.bbox_obj;
+      e["bbox_visib"] = g.bbox_visib;
+      e["px_count_all"] = g.px_count_all;
+      e["px_count_valid"] = g.px_count_valid;
+      e["px_count_visib"] = g.px_count_visib;
+      e["visib_fract"] = g.visib_fract;
+      arr.push_back(e);
+    }
+    root[std::to_string(im_id)] = arr;
+  }
+  return BopJsonText(root);
+}
+
+}  // namespace bopeval

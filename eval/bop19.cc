@@ -1,0 +1,257 @@
+#include "eval/bop19.h"
+
+#include <fmt/format.h>
+
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+#include "dataset/numeric.h"
+#include "eval/errors_stage.h"
+#include "render/renderer.h"
+
+namespace bopeval {
+namespace {
+
+struct PendingFile {
+  std::filesystem::path path;
+  std::string text;
+};
+
+double ResolveVsdDelta(const DatasetData& data, const EvalOptions& opt) {
+  if (opt.vsd_delta) return *opt.vsd_delta;
+  if (data.params.vsd_delta) return *data.params.vsd_delta;
+  throw std::invalid_argument(fmt::format(
+      "dataset '{}' has no VSD delta in bop_toolkit's table; give --vsd-delta or leave vsd out "
+      "of --errors",
+      data.params.name));
+}
+
+bool NeedsMeshes(const std::vector<ErrorType>& types) { return !types.empty(); }
+
+DatasetData LoadForResults(const ResultFileName& name, const EvalOptions& opt, bool meshes) {
+  DatasetLoadOptions lo;
+  lo.datasets_path = opt.datasets_path;
+  lo.targets_filename = opt.targets_filename;
+  lo.overrides = opt.overrides;
+  lo.load_meshes = meshes;
+  lo.symmetry = opt.symmetry;
+  return LoadDatasetData(name.dataset, name.split, name.split_type, lo);
+}
+
+// Scores one error set for all its thresholds; queues the matches/scores files.
+ErrorTypeScores ScoreErrorSet(const std::vector<std::pair<std::filesystem::path, ErrorSet>>& dirs,
+                              ErrorType type, const std::vector<double>& taus,
+                              const DatasetData& data, const EvalOptions& opt,
+                              std::vector<PendingFile>* files) {
+  ErrorTypeScores ts;
+  ts.type = type;
+  ts.taus = taus;
+  ts.thresholds = DefaultThresholds(type);
+  ScoresOptions so;
+  so.visib_gt_min = opt.visib_gt_min;
+  so.n_top = opt.n_top;
+  const GtValidity valid = ComputeGtValidity(data, so);
+  for (const auto& [dir, set] : dirs) {
+    const ErrorSet norm = NormalizedErrors(set, data);
+    for (double th : ts.thresholds) {
+      const std::vector<MatchRecord> matches = MatchErrors(norm, data, valid, {th}, opt.n_top);
+      const LocalizationScores s = CalcLocalizationScores(matches, data, opt.n_top);
+      const std::string sig = ScoreSignature(th, opt.visib_gt_min);
+      if (opt.write_matches)
+        files->push_back({dir / fmt::format("matches_{}.json", sig), MatchesFileText(matches)});
+      files->push_back({dir / fmt::format("scores_{}.json", sig), ScoresFileText(s)});
+      ts.recalls.push_back(s.recall);
+      ts.scores.push_back(s);
+    }
+  }
+  ts.average_recall = NumpyMean(ts.recalls);
+  return ts;
+}
+
+// Splits a VSD error set (10 values per GT) into one set per tau.
+ErrorSet TauSlice(const ErrorSet& set, size_t ti) {
+  ErrorSet out = set;
+  for (auto& [s, recs] : out.scenes)
+    for (ErrorRecord& r : recs)
+      for (GtError& g : r.errors) g.values = {g.values.at(ti)};
+  return out;
+}
+
+void WriteAll(const std::vector<PendingFile>& files) {
+  for (const PendingFile& f : files) WriteFileAtomic(f.path, f.text);
+}
+
+}  // namespace
+
+const ErrorTypeScores* EvalSummary::Find(ErrorType t) const {
+  for (const auto& s : types)
+    if (s.type == t) return &s;
+  return nullptr;
+}
+
+Json EvalSummary::Bop19Json() const {
+  Json j = Json::object();
+  const ErrorTypeScores* vsd = Find(ErrorType::kVsd);
+  const ErrorTypeScores* mssd = Find(ErrorType::kMssd);
+  const ErrorTypeScores* mspd = Find(ErrorType::kMspd);
+  if (vsd && mssd && mspd) {
+    j["bop19_average_recall"] =
+        NumpyMean({vsd->average_recall, mssd->average_recall, mspd->average_recall});
+  }
+  if (mspd) j["bop19_average_recall_mspd"] = mspd->average_recall;
+  if (mssd) j["bop19_average_recall_mssd"] = mssd->average_recall;
+  if (vsd) j["bop19_average_recall_vsd"] = vsd->average_recall;
+  j["bop19_average_time_per_image"] = average_time_per_image;
+  return j;
+}
+
+Json EvalSummary::SummaryJson() const {
+  Json j = Json::object();
+  j["result_name"] = result_name;
+  j["bopeval_version"] = BOPEVAL_VERSION;
+  Json avg = Json::object(), rec = Json::object(), at01 = Json::object();
+  for (const ErrorTypeScores& t : types) {
+    const std::string name = ErrorTypeName(t.type);
+    avg[name] = t.average_recall;
+    Json r = Json::object();
+    r["thresholds"] = t.thresholds;
+    if (!t.taus.empty()) r["taus"] = t.taus;
+    r["recall"] = t.recalls;
+    Json per_obj = Json::array();
+    for (const LocalizationScores& s : t.scores) per_obj.push_back(ScoresJson(s));
+    r["scores"] = per_obj;
+    rec[name] = r;
+    if (t.type == ErrorType::kAd || t.type == ErrorType::kAdd || t.type == ErrorType::kAdi) {
+      for (size_t i = 0; i < t.thresholds.size(); ++i)
+        if (t.thresholds[i] == 0.1) at01[name] = t.recalls[i];
+    }
+  }
+  j["average_recall"] = avg;
+  j["recalls"] = rec;
+  if (!at01.empty()) j["recall_at_0.1d"] = at01;
+  j["scores_bop19"] = Bop19Json();
+  return j;
+}
+
+std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& results_csv,
+                                             const EvalOptions& opt) {
+  const ResultFileName name = ParseResultFileName(results_csv);
+  const DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors));
+  const ResultsData results = LoadResults(results_csv, data, opt.csv);
+  const std::filesystem::path result_dir = opt.out_dir / name.result_name;
+  std::optional<Renderer> renderer;
+  std::vector<std::pair<ErrorSet, double>> sets;
+  for (ErrorType t : opt.errors) {
+    ErrorsOptions eo;
+    eo.n_top = opt.n_top;
+    eo.quiet = opt.quiet;
+    double delta = 0;
+    if (t == ErrorType::kVsd) {
+      delta = ResolveVsdDelta(data, opt);
+      eo.vsd_delta = delta;
+      if (!renderer) {
+        renderer.emplace();
+        for (const auto& [id, m] : data.models) renderer->AddModel(m);
+      }
+      eo.renderer = &*renderer;
+    }
+    sets.emplace_back(ComputeErrors(data, results, t, eo), delta);
+  }
+  std::vector<std::filesystem::path> dirs;
+  for (const auto& [set, delta] : sets) {
+    ErrorsOptions eo;
+    auto d = WriteErrorSet(set, result_dir, eo, delta);
+    dirs.insert(dirs.end(), d.begin(), d.end());
+  }
+  return dirs;
+}
+
+EvalSummary RunEval(const std::filesystem::path& results_csv, const EvalOptions& opt) {
+  const ResultFileName name = ParseResultFileName(results_csv);
+  const DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors));
+  const ResultsData results = LoadResults(results_csv, data, opt.csv);
+  EvalSummary summary;
+  summary.result_name = name.result_name;
+  summary.result_dir = opt.out_dir / name.result_name;
+  summary.average_time_per_image = results.timing.average_per_image;
+  std::optional<Renderer> renderer;
+  std::vector<PendingFile> files;
+  for (ErrorType t : opt.errors) {
+    ErrorsOptions eo;
+    eo.n_top = opt.n_top;
+    eo.quiet = opt.quiet;
+    std::vector<std::pair<std::filesystem::path, ErrorSet>> dirs;
+    std::vector<double> taus;
+    if (t == ErrorType::kVsd) {
+      const double delta = ResolveVsdDelta(data, opt);
+      eo.vsd_delta = delta;
+      if (!renderer) {
+        renderer.emplace();
+        for (const auto& [id, m] : data.models) renderer->AddModel(m);
+      }
+      eo.renderer = &*renderer;
+      const ErrorSet set = ComputeErrors(data, results, t, eo);
+      taus = eo.vsd_taus;
+      for (size_t ti = 0; ti < taus.size(); ++ti) {
+        const auto dir = summary.result_dir / ErrorSignature(t, opt.n_top, delta, taus[ti]);
+        ErrorSet slice = TauSlice(set, ti);
+        for (int scene_id : slice.scene_order)
+          files.push_back({dir / fmt::format("errors_{:06d}.json", scene_id),
+                           ErrorFileText(slice.scenes.at(scene_id))});
+        dirs.emplace_back(dir, std::move(slice));
+      }
+    } else {
+      const ErrorSet set = ComputeErrors(data, results, t, eo);
+      const auto dir = summary.result_dir / ErrorSignature(t, opt.n_top);
+      for (int scene_id : set.scene_order)
+        files.push_back({dir / fmt::format("errors_{:06d}.json", scene_id),
+                         ErrorFileText(set.scenes.at(scene_id))});
+      dirs.emplace_back(dir, set);
+    }
+    summary.types.push_back(ScoreErrorSet(dirs, t, taus, data, opt, &files));
+  }
+  files.push_back({summary.result_dir / "scores_bop19.json", BopJsonText(summary.Bop19Json())});
+  files.push_back(
+      {summary.result_dir / "bopeval_summary.json", BopJsonText(summary.SummaryJson())});
+  WriteAll(files);
+  return summary;
+}
+
+EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOptions& opt) {
+  std::filesystem::path result_dir = result_dir_in;
+  if (result_dir.filename().empty()) result_dir = result_dir.parent_path();
+  const ResultFileName name = ParseResultFileName(result_dir.filename().string() + ".csv");
+  const DatasetData data = LoadForResults(name, opt, false);
+  EvalSummary summary;
+  summary.result_name = name.result_name;
+  summary.result_dir = result_dir;
+  std::vector<PendingFile> files;
+  for (ErrorType t : opt.errors) {
+    std::vector<std::pair<std::filesystem::path, ErrorSet>> dirs;
+    std::vector<double> taus;
+    if (t == ErrorType::kVsd) {
+      const double delta = ResolveVsdDelta(data, opt);
+      taus = Bop19Fractions();
+      for (double tau : taus) {
+        const auto dir = result_dir / ErrorSignature(t, opt.n_top, delta, tau);
+        dirs.emplace_back(dir, LoadErrorDir(dir, t, opt.n_top, data));
+      }
+    } else {
+      const auto dir = result_dir / ErrorSignature(t, opt.n_top);
+      dirs.emplace_back(dir, LoadErrorDir(dir, t, opt.n_top, data));
+    }
+    summary.types.push_back(ScoreErrorSet(dirs, t, taus, data, opt, &files));
+  }
+  // Times are not in error files; bop_toolkit reads them from the CSV.
+  summary.average_time_per_image = -1;
+  if (opt.times_csv) {
+    summary.average_time_per_image =
+        CheckTimings(LoadResultsCsv(*opt.times_csv, opt.csv), opt.times_csv->string())
+            .average_per_image;
+  }
+  files.push_back({result_dir / "scores_bop19.json", BopJsonText(summary.Bop19Json())});
+  files.push_back({result_dir / "bopeval_summary.json", BopJsonText(summary.SummaryJson())});
+  WriteAll(files);
+  return summary;
+}
+
+}  // namespace bopeval

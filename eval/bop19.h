@@ -1,0 +1,69 @@
+// The BOP'19 evaluation driver (eval_bop19_pose.py): errors, matching,
+// scores and the average recalls, written in bop_toolkit's layout.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dataset/results_csv.h"
+#include "eval/error_type.h"
+#include "eval/eval_data.h"
+#include "eval/scores_stage.h"
+
+namespace bopeval {
+
+struct EvalOptions {
+  std::filesystem::path datasets_path;
+  std::filesystem::path out_dir = "eval";
+  std::vector<ErrorType> errors = {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd};
+  std::string targets_filename = "test_targets_bop19.json";
+  DatasetOverrides overrides;
+  int n_top = -1;
+  double visib_gt_min = -1;
+  std::optional<double> vsd_delta;
+  SymmetryOptions symmetry;
+  CsvOptions csv;
+  bool quiet = false;
+  bool write_matches = true;
+  // `scores` only: the results CSV, to read the per-image times from.
+  std::optional<std::filesystem::path> times_csv;
+};
+
+struct ErrorTypeScores {
+  ErrorType type;
+  // One entry per (tau,) threshold in bop_toolkit's order (tau outer for VSD).
+  std::vector<double> taus;        // VSD only
+  std::vector<double> thresholds;  // correctness thresholds
+  std::vector<double> recalls;     // taus.size()*thresholds.size() (VSD) or thresholds.size()
+  std::vector<LocalizationScores> scores;
+  double average_recall = 0;
+};
+
+struct EvalSummary {
+  std::string result_name;
+  std::vector<ErrorTypeScores> types;
+  double average_time_per_image = -1;
+  std::filesystem::path result_dir;
+  // bop19_* keys present for the computed types.
+  Json Bop19Json() const;
+  // Every recall, per threshold and per object, for reports.
+  Json SummaryJson() const;
+  const ErrorTypeScores* Find(ErrorType t) const;
+};
+
+// `bopeval eval`: errors and scores for every requested type.
+EvalSummary RunEval(const std::filesystem::path& results_csv, const EvalOptions& opt);
+
+// `bopeval errors`: the errors stage only; returns the folders written.
+std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& results_csv,
+                                             const EvalOptions& opt);
+
+// `bopeval scores`: scores from an existing error tree
+// (<errors_root>/<result_name>/error=...), ours or bop_toolkit's. The dataset,
+// split and result name come from the result_dir name.
+EvalSummary RunScores(const std::filesystem::path& result_dir, const EvalOptions& opt);
+
+}  // namespace bopeval

@@ -1,0 +1,86 @@
+#include "eval/error_records.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+
+namespace bopeval {
+
+std::string ErrorFileText(const SceneErrors& records, int value_index) {
+  Json list = Json::array();
+  for (const ErrorRecord& r : records) {
+    Json e = Json::object();
+    Json errs = Json::object();
+    Json visib = Json::object();
+    for (const GtError& g : r.errors) {
+      Json vals = Json::array();
+      if (value_index < 0) {
+        for (double v : g.values) vals.push_back(v);
+      } else {
+        vals.push_back(g.values.at(value_index));
+      }
+      errs[std::to_string(g.gt_id)] = vals;
+      visib[std::to_string(g.gt_id)] = g.visib_fract;
+    }
+    e["errors"] = errs;
+    e["est_id"] = r.est_id;
+    e["gt_visib_fracts"] = visib;
+    e["im_id"] = r.im_id;
+    e["obj_id"] = r.obj_id;
+    e["scene_id"] = r.scene_id;
+    e["score"] = r.score;
+    list.push_back(e);
+  }
+  return BopJsonText(list);
+}
+
+SceneErrors LoadErrorFile(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const Json j = LoadJsonFile(path);
+  if (!j.is_array()) throw InputError(file, 1, "", "expected a JSON list of error records");
+  SceneErrors out;
+  out.reserve(j.size());
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string ctx = fmt::format("[{}]", i);
+    const Json& e = j[i];
+    ErrorRecord r;
+    r.scene_id = JsonInt(JsonMember(e, "scene_id", file, ctx), file, ctx + ".scene_id");
+    r.im_id = JsonInt(JsonMember(e, "im_id", file, ctx), file, ctx + ".im_id");
+    r.obj_id = JsonInt(JsonMember(e, "obj_id", file, ctx), file, ctx + ".obj_id");
+    r.est_id = JsonInt(JsonMember(e, "est_id", file, ctx), file, ctx + ".est_id");
+    r.score = JsonNumber(JsonMember(e, "score", file, ctx), file, ctx + ".score");
+    const Json& errs = JsonMember(e, "errors", file, ctx);
+    const Json* visib = e.contains("gt_visib_fracts") ? &e["gt_visib_fracts"] : nullptr;
+    if (!errs.is_object()) throw InputError(file, 0, ctx + ".errors", "expected an object");
+    for (auto it = errs.begin(); it != errs.end(); ++it) {
+      GtError g;
+      try {
+        g.gt_id = std::stoi(it.key());
+      } catch (...) {
+        throw InputError(file, 0, ctx + ".errors", "gt_id key is not an integer");
+      }
+      const std::string f = ctx + ".errors." + it.key();
+      if (it->is_array()) {
+        for (const Json& v : *it) g.values.push_back(JsonNumber(v, file, f));
+      } else {
+        g.values.push_back(JsonNumber(*it, file, f));
+      }
+      if (visib && visib->contains(it.key())) {
+        const Json& vf = (*visib)[it.key()];
+        // bop_toolkit's GPU path writes one-element lists.
+        g.visib_fract = JsonNumber(vf.is_array() && !vf.empty() ? vf[0] : vf, file,
+                                   ctx + ".gt_visib_fracts." + it.key());
+      }
+      r.errors.push_back(std::move(g));
+    }
+    // Matching iterates the errors dict in the file's key order; bop_toolkit
+    // always writes ascending gt_ids, so keep the file order.
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace bopeval

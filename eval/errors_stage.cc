@@ -1,0 +1,198 @@
+#include "eval/errors_stage.h"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include "dataset/image.h"
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+#include "dataset/progress.h"
+#include "eval/vsd_errors.h"
+#include "metrics/pose_error.h"
+
+namespace bopeval {
+namespace {
+
+struct Job {
+  int scene_id, im_id, obj_id;
+  int est_index;  // into results.estimates
+  int est_id;
+};
+
+}  // namespace
+
+ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, ErrorType type,
+                       const ErrorsOptions& opt) {
+  ErrorSet set;
+  set.type = type;
+  set.n_top = opt.n_top;
+  if (type == ErrorType::kVsd && !opt.renderer) throw std::invalid_argument("VSD needs a renderer");
+  double vsd_delta = 0;
+  if (type == ErrorType::kVsd) {
+    if (opt.vsd_delta)
+      vsd_delta = *opt.vsd_delta;
+    else if (data.params.vsd_delta)
+      vsd_delta = *data.params.vsd_delta;
+    else
+      throw std::invalid_argument(
+          fmt::format("dataset '{}' has no VSD delta in bop_toolkit's table; give --vsd-delta",
+                      data.params.name));
+  }
+
+  // Jobs in bop_toolkit's processing order: scenes and images in target
+  // order, objects in target order, estimates by stable descending score.
+  std::vector<Job> jobs;
+  for (const SceneTargets& st : data.targets) {
+    set.scene_order.push_back(st.scene_id);
+    set.scenes[st.scene_id];
+    for (const ImageTargets& it : st.images) {
+      for (const Target& t : it.objects) {
+        int k;
+        if (opt.n_top == 0)
+          k = std::numeric_limits<int>::max();
+        else if (opt.n_top < 0)
+          k = t.inst_count;
+        else
+          k = opt.n_top;
+        auto g = results.groups.find({st.scene_id, it.im_id, t.obj_id});
+        if (g == results.groups.end()) continue;
+        std::vector<int> order(g->second.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          return results.estimates[g->second[a]].score > results.estimates[g->second[b]].score;
+        });
+        for (int i = 0; i < static_cast<int>(order.size()) && i < k; ++i) {
+          jobs.push_back({st.scene_id, it.im_id, t.obj_id, g->second[order[i]], order[i]});
+        }
+      }
+    }
+  }
+
+  // VSD needs the test depth of each image: load the ones with jobs once.
+  std::map<std::pair<int, int>, size_t> depth_index;
+  std::vector<std::pair<int, int>> depth_keys;
+  if (type == ErrorType::kVsd) {
+    for (const Job& j : jobs) {
+      const auto key = std::make_pair(j.scene_id, j.im_id);
+      if (depth_index.emplace(key, depth_keys.size()).second) depth_keys.push_back(key);
+    }
+  }
+  std::vector<DepthImage> depths(depth_keys.size());
+  const BopPaths paths = data.paths();
+  tbb::parallel_for(size_t(0), depth_keys.size(), [&](size_t i) {
+    const auto [scene_id, im_id] = depth_keys[i];
+    const CameraInfo& cam = data.scenes.at(scene_id).camera.at(im_id);
+    depths[i] = LoadDepthImage(paths.Depth(scene_id, im_id), cam.depth_scale, data.params.im_width,
+                               data.params.im_height);
+  });
+
+  std::vector<ErrorRecord> records(jobs.size());
+  Progress progress(fmt::format("errors {}", ErrorTypeName(type)), static_cast<long>(jobs.size()),
+                    opt.quiet);
+  tbb::parallel_for(size_t(0), jobs.size(), [&](size_t ji) {
+    const Job& j = jobs[ji];
+    const Estimate& est = results.estimates[j.est_index];
+    const SceneData& sd = data.scenes.at(j.scene_id);
+    const std::vector<GtInstance>& im_gt = sd.gt.at(j.im_id);
+    const std::vector<GtInfo>& im_info = sd.gt_info.at(j.im_id);
+    const CameraInfo& cam = sd.camera.at(j.im_id);
+    const ModelInfo& info = data.models_info.at(j.obj_id);
+    ErrorRecord r;
+    r.scene_id = j.scene_id;
+    r.im_id = j.im_id;
+    r.obj_id = j.obj_id;
+    r.est_id = j.est_id;
+    r.score = est.score;
+    for (int gt_id = 0; gt_id < static_cast<int>(im_gt.size()); ++gt_id) {
+      const GtInstance& gt = im_gt[gt_id];
+      if (gt.obj_id != j.obj_id) continue;
+      GtError ge;
+      ge.gt_id = gt_id;
+      ge.visib_fract = im_info[gt_id].visib_fract;
+      const Eigen::Matrix3d& R_g = gt.cam_R_m2c;
+      const Eigen::Vector3d& t_g = gt.cam_t_m2c;
+      const double inf = std::numeric_limits<double>::infinity();
+      auto pts = [&]() -> const Points3& { return data.models.at(j.obj_id).vertices; };
+      switch (type) {
+        case ErrorType::kVsd: {
+          const DepthImage& depth = depths[depth_index.at({j.scene_id, j.im_id})];
+          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, est.R, est.t, R_g,
+                                       t_g, cam.K, depth, vsd_delta, opt.vsd_taus,
+                                       opt.vsd_normalized_by_diameter);
+          break;
+        }
+        case ErrorType::kMssd:
+          ge.values = {CentersFarApart(est.t, t_g, info.diameter)
+                           ? inf
+                           : Mssd(est.R, est.t, R_g, t_g, pts(), data.symmetries.at(j.obj_id))};
+          break;
+        case ErrorType::kMspd:
+          ge.values = {Mspd(est.R, est.t, R_g, t_g, cam.K, pts(), data.symmetries.at(j.obj_id))};
+          break;
+        case ErrorType::kAd:
+        case ErrorType::kAdd:
+        case ErrorType::kAdi: {
+          bool sym = type == ErrorType::kAdi;
+          if (type == ErrorType::kAd) {
+            const auto& s = data.params.symmetric_obj_ids;
+            sym = std::find(s.begin(), s.end(), j.obj_id) != s.end();
+          }
+          if (CentersFarApart(est.t, t_g, info.diameter)) {
+            ge.values = {inf};
+          } else {
+            ge.values = {sym ? Adi(est.R, est.t, R_g, t_g, pts())
+                             : Add(est.R, est.t, R_g, t_g, pts())};
+          }
+          break;
+        }
+        case ErrorType::kRe:
+          ge.values = {Re(est.R, R_g)};
+          break;
+        case ErrorType::kTe:
+          ge.values = {Te(est.t, t_g)};
+          break;
+        case ErrorType::kProj:
+          ge.values = {Proj(est.R, est.t, R_g, t_g, cam.K, pts())};
+          break;
+      }
+      r.errors.push_back(std::move(ge));
+    }
+    records[ji] = std::move(r);
+    progress.Add();
+  });
+  progress.Finish();
+  for (size_t i = 0; i < jobs.size(); ++i)
+    set.scenes[jobs[i].scene_id].push_back(std::move(records[i]));
+  return set;
+}
+
+std::vector<std::filesystem::path> WriteErrorSet(const ErrorSet& set,
+                                                 const std::filesystem::path& result_dir,
+                                                 const ErrorsOptions& opt, double vsd_delta) {
+  std::vector<std::filesystem::path> dirs;
+  if (set.type == ErrorType::kVsd) {
+    for (size_t ti = 0; ti < opt.vsd_taus.size(); ++ti) {
+      const auto dir =
+          result_dir / ErrorSignature(set.type, set.n_top, vsd_delta, opt.vsd_taus[ti]);
+      for (int scene_id : set.scene_order) {
+        WriteFileAtomic(dir / fmt::format("errors_{:06d}.json", scene_id),
+                        ErrorFileText(set.scenes.at(scene_id), static_cast<int>(ti)));
+      }
+      dirs.push_back(dir);
+    }
+  } else {
+    const auto dir = result_dir / ErrorSignature(set.type, set.n_top);
+    for (int scene_id : set.scene_order) {
+      WriteFileAtomic(dir / fmt::format("errors_{:06d}.json", scene_id),
+                      ErrorFileText(set.scenes.at(scene_id)));
+    }
+    dirs.push_back(dir);
+  }
+  return dirs;
+}
+
+}  // namespace bopeval

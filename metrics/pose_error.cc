@@ -1,0 +1,156 @@
+#include "metrics/pose_error.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nanoflann.hpp>
+
+#include "dataset/numeric.h"
+
+namespace bopeval {
+
+Points3 TransformPoints(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Points3& pts) {
+  return (R * pts).colwise() + t;
+}
+
+Eigen::Matrix<double, 2, Eigen::Dynamic> ProjectPoints(const Eigen::Matrix3d& K,
+                                                       const Eigen::Matrix3d& R,
+                                                       const Eigen::Vector3d& t,
+                                                       const Points3& pts) {
+  Eigen::Matrix<double, 3, 4> P;
+  P.leftCols<3>() = K * R;
+  P.col(3) = K * t;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> out(2, pts.cols());
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+    const Eigen::Vector3d h = P.leftCols<3>() * pts.col(i) + P.col(3);
+    out(0, i) = h[0] / h[2];
+    out(1, i) = h[1] / h[2];
+  }
+  return out;
+}
+
+double Mssd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+            const Eigen::Vector3d& t_g, const Points3& pts, const std::vector<SymTransform>& syms) {
+  const Points3 pts_est = TransformPoints(R_e, t_e, pts);
+  // min over symmetries of max over vertices; a symmetry whose running max
+  // already exceeds the best min cannot win, so it stops early (same result).
+  double best_sq = std::numeric_limits<double>::infinity();
+  for (const SymTransform& s : syms) {
+    const SymTransform g = ApplySymmetry(R_g, t_g, s);
+    double max_sq = 0.0;
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+      const Eigen::Vector3d d = pts_est.col(i) - (g.R * pts.col(i) + g.t);
+      max_sq = std::max(max_sq, d.squaredNorm());
+      if (max_sq > best_sq) break;
+    }
+    best_sq = std::min(best_sq, max_sq);
+  }
+  return std::sqrt(best_sq);
+}
+
+double Mspd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+            const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, const Points3& pts,
+            const std::vector<SymTransform>& syms) {
+  const auto proj_est = ProjectPoints(K, R_e, t_e, pts);
+  // Python's min() over the per-symmetry maxima: NaN wins only when it is
+  // the first value (the identity), later NaNs never compare smaller.
+  double best_sq = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < syms.size(); ++k) {
+    const SymTransform g = ApplySymmetry(R_g, t_g, syms[k]);
+    Eigen::Matrix<double, 3, 4> P;
+    P.leftCols<3>() = K * g.R;
+    P.col(3) = K * g.t;
+    double max_sq = 0.0;
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+      const Eigen::Vector3d h = P.leftCols<3>() * pts.col(i) + P.col(3);
+      const double du = proj_est(0, i) - h[0] / h[2];
+      const double dv = proj_est(1, i) - h[1] / h[2];
+      const double sq = du * du + dv * dv;
+      if (std::isnan(sq)) {  // numpy's max propagates NaN
+        max_sq = sq;
+        break;
+      }
+      max_sq = std::max(max_sq, sq);
+      if (max_sq > best_sq) break;  // cannot become the minimum
+    }
+    if (k == 0) {
+      if (std::isnan(max_sq)) return max_sq;
+      best_sq = max_sq;
+    } else if (max_sq < best_sq) {
+      best_sq = max_sq;
+    }
+  }
+  return std::sqrt(best_sq);
+}
+
+double Add(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+           const Eigen::Vector3d& t_g, const Points3& pts) {
+  const Points3 pe = TransformPoints(R_e, t_e, pts);
+  const Points3 pg = TransformPoints(R_g, t_g, pts);
+  std::vector<double> d(pts.cols());
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
+  return NumpyMean(d);
+}
+
+namespace {
+
+struct PointCloudAdaptor {
+  const Points3& pts;
+  size_t kdtree_get_point_count() const { return static_cast<size_t>(pts.cols()); }
+  double kdtree_get_pt(size_t idx, size_t dim) const {
+    return pts(static_cast<Eigen::Index>(dim), static_cast<Eigen::Index>(idx));
+  }
+  template <class BBox>
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
+};
+
+}  // namespace
+
+double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+           const Eigen::Vector3d& t_g, const Points3& pts) {
+  const Points3 pe = TransformPoints(R_e, t_e, pts);
+  const Points3 pg = TransformPoints(R_g, t_g, pts);
+  PointCloudAdaptor adaptor{pe};
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloudAdaptor>,
+                                          PointCloudAdaptor, 3>;
+  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  std::vector<double> d(pts.cols());
+  for (Eigen::Index i = 0; i < pg.cols(); ++i) {
+    const double q[3] = {pg(0, i), pg(1, i), pg(2, i)};
+    size_t idx = 0;
+    double dist_sq = 0;
+    nanoflann::KNNResultSet<double> rs(1);
+    rs.init(&idx, &dist_sq);
+    tree.findNeighbors(rs, q, nanoflann::SearchParams(10));
+    // Distance recomputed from the coordinates, as cKDTree reports it.
+    d[i] = (pg.col(i) - pe.col(static_cast<Eigen::Index>(idx))).norm();
+  }
+  return NumpyMean(d);
+}
+
+double Re(const Eigen::Matrix3d& R_e, const Eigen::Matrix3d& R_g) {
+  const double c = 0.5 * ((R_e * R_g.inverse()).trace() - 1.0);
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+double Te(const Eigen::Vector3d& t_e, const Eigen::Vector3d& t_g) { return (t_g - t_e).norm(); }
+
+double Proj(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+            const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, const Points3& pts) {
+  const auto pe = ProjectPoints(K, R_e, t_e, pts);
+  const auto pg = ProjectPoints(K, R_g, t_g, pts);
+  std::vector<double> d(pts.cols());
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
+  return NumpyMean(d);
+}
+
+bool CentersFarApart(const Eigen::Vector3d& t_e, const Eigen::Vector3d& t_g, double diameter) {
+  return !((t_e - t_g).norm() < diameter);
+}
+
+}  // namespace bopeval

@@ -1,0 +1,181 @@
+#include "metrics/vsd.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace bopeval {
+namespace {
+
+void CheckSize(const DepthImage& a, const DepthImage& b, const char* what) {
+  if (a.width != b.width || a.height != b.height || a.data.size() != b.data.size()) {
+    throw std::invalid_argument(std::string("VSD: ") + what + " is " + std::to_string(b.width) +
+                                "x" + std::to_string(b.height) + ", test depth is " +
+                                std::to_string(a.width) + "x" + std::to_string(a.height));
+  }
+}
+
+// Tight box of the non-zero pixels.
+PixelBox NonZeroBox(const DepthImage& d) {
+  PixelBox box;
+  for (int y = 0; y < d.height; ++y) {
+    const float* row = d.data.data() + static_cast<size_t>(y) * d.width;
+    int x_min = -1, x_max = -1;
+    for (int x = 0; x < d.width; ++x) {
+      if (row[x] != 0.0f) {
+        if (x_min < 0) x_min = x;
+        x_max = x;
+      }
+    }
+    if (x_min >= 0) box = box.Union(PixelBox{x_min, y, x_max + 1, y + 1});
+  }
+  return box;
+}
+
+struct FullImage {
+  const DepthImage& d;
+  float at(int x, int y) const { return d.at(x, y); }
+};
+struct Patch {
+  const DepthPatch& d;
+  float at(int x, int y) const { return d.at(x, y); }
+};
+
+// Steps B-D of §3.2 over the pixels of box (pixels outside must have no render in either).
+template <typename EstImage, typename GtImage>
+VsdStats VsdInBox(const DepthImage& test, const EstImage& est, const GtImage& gt,
+                  const Eigen::Matrix3d& K, const PixelBox& box, double diameter,
+                  const VsdParams& p) {
+  const float delta = VisibilityDelta(p.delta);
+  const size_t num_taus = p.taus.size();
+  std::vector<double> cost_sums(num_taus, 0.0);
+  std::vector<long> step_counts(num_taus, 0);
+  VsdStats stats;
+  if (!box.empty()) {
+    const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+    std::vector<double> xs(static_cast<size_t>(box.x1 - box.x0));
+    for (int x = box.x0; x < box.x1; ++x) xs[static_cast<size_t>(x - box.x0)] = (x - cx) / fx;
+    for (int y = box.y0; y < box.y1; ++y) {
+      const double py = (y - cy) / fy;
+      const size_t row = static_cast<size_t>(y) * test.width;
+      for (int x = box.x0; x < box.x1; ++x) {
+        const size_t i = row + x;
+        const float de = est.at(x, y);
+        const float dg = gt.at(x, y);
+        if (de == 0.0f && dg == 0.0f) continue;  // neither mask can contain the pixel
+        const double px = xs[static_cast<size_t>(x - box.x0)];
+        const double dist_test = DepthToDistance(test.data[i], px, py);
+        const double dist_est = DepthToDistance(de, px, py);
+        const double dist_gt = DepthToDistance(dg, px, py);
+        const bool v_gt = IsVisible(dist_test, dist_gt, delta, p.visib_mode);
+        const bool v_est =
+            IsVisible(dist_test, dist_est, delta, p.visib_mode) || (v_gt && dist_est > 0.0);
+        if (!v_gt && !v_est) continue;
+        ++stats.union_count;
+        if (!(v_gt && v_est)) continue;
+        ++stats.inter_count;
+        double e = std::abs(dist_gt - dist_est);
+        if (p.normalized_by_diameter) e /= diameter;
+        for (size_t k = 0; k < num_taus; ++k) {
+          if (p.cost == VsdCost::kStep) {
+            step_counts[k] += e >= p.taus[k] ? 1 : 0;
+          } else {
+            cost_sums[k] += std::min(e / p.taus[k], 1.0);
+          }
+        }
+      }
+    }
+  }
+  stats.errors.assign(num_taus, 1.0);
+  if (stats.union_count == 0) return stats;
+  const long comp = stats.union_count - stats.inter_count;
+  for (size_t k = 0; k < num_taus; ++k) {
+    const double costs = p.cost == VsdCost::kStep ? static_cast<double>(step_counts[k] + comp)
+                                                  : cost_sums[k] + static_cast<double>(comp);
+    stats.errors[k] = costs / static_cast<double>(stats.union_count);
+  }
+  return stats;
+}
+
+}  // namespace
+
+std::vector<double> BopVsdTaus() {
+  std::vector<double> taus;
+  for (int i = 0; i < 10; ++i) taus.push_back(0.05 + i * 0.05);
+  return taus;
+}
+
+std::vector<double> Vsd(const DepthImage& test_depth_mm, const DepthImage& depth_est,
+                        const DepthImage& depth_gt, const Eigen::Matrix3d& K, double delta,
+                        const std::vector<double>& taus, bool normalized_by_diameter,
+                        double diameter) {
+  CheckSize(test_depth_mm, depth_est, "estimate render");
+  CheckSize(test_depth_mm, depth_gt, "GT render");
+  VsdParams p;
+  p.delta = delta;
+  p.taus = taus;
+  p.normalized_by_diameter = normalized_by_diameter;
+  const PixelBox box = NonZeroBox(depth_est).Union(NonZeroBox(depth_gt));
+  return VsdInBox(test_depth_mm, FullImage{depth_est}, FullImage{depth_gt}, K, box, diameter, p)
+      .errors;
+}
+
+VsdStats VsdFromRenders(const DepthImage& test_depth_mm, const DepthPatch& est,
+                        const DepthPatch& gt, const Eigen::Matrix3d& K, double diameter,
+                        const VsdParams& params) {
+  const PixelBox image{0, 0, test_depth_mm.width, test_depth_mm.height};
+  if (est.hit_box.Intersection(image).area() != est.hit_box.area() ||
+      gt.hit_box.Intersection(image).area() != gt.hit_box.area()) {
+    throw std::invalid_argument("VSD: a render has hits outside the test depth image");
+  }
+  const PixelBox box = est.hit_box.Union(gt.hit_box);
+  return VsdInBox(test_depth_mm, Patch{est}, Patch{gt}, K, box, diameter, params);
+}
+
+bool SphereProjectionsOverlap(double radius, const Eigen::Vector3d& t_e,
+                              const Eigen::Vector3d& t_g) {
+  if (t_e.z() == 0.0 || t_g.z() == 0.0) return false;
+  const double dx = t_e.x() / t_e.z() - t_g.x() / t_g.z();
+  const double dy = t_e.y() / t_e.z() - t_g.y() / t_g.z();
+  const double proj_dist = std::sqrt(dx * dx + dy * dy);
+  const double thresh = radius * (1.0 / t_e.z() + 1.0 / t_g.z());
+  return proj_dist < thresh;  // false for NaN
+}
+
+DepthPatch RenderForVsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R,
+                        const Eigen::Vector3d& t, const Eigen::Matrix3d& K, int width, int height,
+                        const RenderOptions& render_options) {
+  return renderer.RenderPatch(obj_id, R, t, PinholeCamera::FromK(K, width, height), render_options);
+}
+
+std::vector<double> VsdWithGtRender(const Renderer& renderer, int obj_id,
+                                    const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e,
+                                    const Eigen::Vector3d& t_g, const DepthPatch& gt_render,
+                                    const DepthImage& test_depth_mm, const Eigen::Matrix3d& K,
+                                    double diameter, const VsdParams& params,
+                                    const RenderOptions& render_options) {
+  if (!SphereProjectionsOverlap(0.5 * diameter, t_e, t_g)) {
+    return std::vector<double>(params.taus.size(), 1.0);
+  }
+  const DepthPatch est = RenderForVsd(renderer, obj_id, R_e, t_e, K, test_depth_mm.width,
+                                      test_depth_mm.height, render_options);
+  return VsdFromRenders(test_depth_mm, est, gt_render, K, diameter, params).errors;
+}
+
+std::vector<double> Vsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R_e,
+                        const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+                        const Eigen::Vector3d& t_g, const DepthImage& test_depth_mm,
+                        const Eigen::Matrix3d& K, double diameter, const VsdParams& params,
+                        const RenderOptions& render_options) {
+  if (!SphereProjectionsOverlap(0.5 * diameter, t_e, t_g)) {
+    return std::vector<double>(params.taus.size(), 1.0);
+  }
+  const DepthPatch gt = RenderForVsd(renderer, obj_id, R_g, t_g, K, test_depth_mm.width,
+                                     test_depth_mm.height, render_options);
+  const DepthPatch est = RenderForVsd(renderer, obj_id, R_e, t_e, K, test_depth_mm.width,
+                                      test_depth_mm.height, render_options);
+  return VsdFromRenders(test_depth_mm, est, gt, K, diameter, params).errors;
+}
+
+}  // namespace bopeval

@@ -1,0 +1,195 @@
+// End-to-end tests of the `bopeval` binary, run as a user would.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "dataset/json_io.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
+const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+RunResult RunBopeval(const std::string& args) {
+  static int counter = 0;
+  // Unique per process and call: ctest runs the tests of this file in parallel.
+  const fs::path err_file =
+      fs::temp_directory_path() /
+      ("bopeval_cli_stderr_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + ".txt");
+  const std::string cmd = std::string(BOPEVAL_BINARY) + " " + args + " 2>" + err_file.string();
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadFileText(err_file);
+  fs::remove(err_file);
+  return r;
+}
+
+fs::path Fresh(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("bopeval_cli_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A copy of the golden dataset that a test may corrupt.
+fs::path CopyDataset(const std::string& name) {
+  const fs::path d = Fresh(name);
+  fs::copy(kDev / "icmi", d / "icmi", fs::copy_options::recursive);
+  return d;
+}
+
+// Writes the golden CSV with line `line_no` (1-based) replaced.
+fs::path CsvWithLine(const fs::path& dir, int line_no, const std::string& replacement) {
+  std::istringstream in(ReadFileText(kCsv));
+  std::string line, out;
+  for (int i = 1; std::getline(in, line); ++i) out += (i == line_no ? replacement : line) + "\n";
+  const fs::path p = dir / "synth_icmi-test.csv";
+  std::ofstream(p) << out;
+  return p;
+}
+
+std::string Line(int line_no) {
+  std::istringstream in(ReadFileText(kCsv));
+  std::string line;
+  for (int i = 1; std::getline(in, line); ++i)
+    if (i == line_no) return line;
+  return "";
+}
+
+int CountLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// Expects exit code 2, one error line naming `what`, and no output folder.
+void ExpectBadInput(const std::string& args, const fs::path& out_dir, const std::string& what) {
+  const RunResult r = RunBopeval(args + " --quiet --out " + out_dir.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find(what), std::string::npos) << "stderr: " << r.err;
+  EXPECT_LE(CountLines(r.err), 2) << r.err;  // a leading newline ends a progress line
+  EXPECT_FALSE(fs::exists(out_dir / "synth_icmi-test")) << "partial output left behind";
+}
+
+std::string EvalArgs(const fs::path& datasets, const fs::path& csv,
+                     const std::string& errors = "mssd,mspd") {
+  return "eval --datasets-path " + datasets.string() + " --results " + csv.string() + " --errors " +
+         errors;
+}
+
+TEST(Cli, HelpListsSubcommands) {
+  const RunResult r = RunBopeval("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"eval", "errors", "scores"}) EXPECT_NE(r.out.find(s), std::string::npos);
+}
+
+TEST(Cli, BadCsvRows) {
+  const fs::path d = Fresh("badcsv");
+  const std::string l2 = Line(2);
+  struct Case {
+    std::string line, what;
+  };
+  const std::vector<Case> cases = {
+      {"1,4,2,0.5,1 0 0 0 1 0 0 0 1,1 2 3", "synth_icmi-test.csv:2: expected 7"},
+      {"1,four,2,0.5,1 0 0 0 1 0 0 0 1,1 2 3,0.298", ":2: field 'im_id'"},
+      {"1,4,2,nan,1 0 0 0 1 0 0 0 1,1 2 3,0.298", ":2: field 'score': non-finite"},
+      {"1,4,2,0.5,1 0 0 0 1 0 0 0 1,1 inf 3,0.298", ":2: field 't[1]': non-finite"},
+      {"1,4,2,0.5,1 0 0 0 2 0 0 0 1,1 2 3,0.298", ":2: field 'R': not a rotation"},
+      {"1,4,99,0.5,1 0 0 0 1 0 0 0 1,1 2 3,0.298", ":2: field 'obj_id': unknown object 99"},
+      {"77,4,2,0.5,1 0 0 0 1 0 0 0 1,1 2 3,0.298", ":2: field 'scene_id': scene 77"},
+      {"1,400,2,0.5,1 0 0 0 1 0 0 0 1,1 2 3,0.298", ":2: field 'im_id': image 400"},
+      {"1,4,2,0.5,1 0 0 0 1 0 0 0 1,1 2 3,9.5", "field 'time'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.line);
+    const fs::path csv = CsvWithLine(d, 2, c.line);
+    ExpectBadInput(EvalArgs(kDev, csv), d / "out", c.what);
+  }
+}
+
+TEST(Cli, MissingAndMalformedFiles) {
+  const fs::path d = Fresh("missing");
+  {
+    const RunResult r = RunBopeval(EvalArgs(kDev, d / "nope_icmi-test.csv") + " --quiet");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("nope_icmi-test.csv"), std::string::npos) << r.err;
+  }
+  {  // malformed scene_gt.json
+    const fs::path ds = CopyDataset("badjson");
+    const fs::path gt = ds / "icmi/test/000002/scene_gt.json";
+    std::string text = ReadFileText(gt);
+    text.insert(text.find("\"cam_R_m2c\""), "{");
+    std::ofstream(gt) << text;
+    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "000002/scene_gt.json:");
+  }
+  {  // PLY without faces
+    const fs::path ds = CopyDataset("noface");
+    std::ofstream(ds / "icmi/models_eval/obj_000003.ply")
+        << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+           "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "obj_000003.ply");
+  }
+  {  // missing models_info.json
+    const fs::path ds = CopyDataset("noinfo");
+    fs::remove(ds / "icmi/models_eval/models_info.json");
+    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "models_info.json");
+  }
+  {  // wrong result file name
+    const fs::path csv = d / "results.csv";
+    fs::copy_file(kCsv, csv);
+    ExpectBadInput(EvalArgs(kDev, csv), d / "out", "METHOD_DATASET-SPLIT");
+  }
+}
+
+std::map<std::string, std::string> TreeBytes(const fs::path& root) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) m[fs::relative(e.path(), root).string()] = ReadFileText(e.path());
+  return m;
+}
+
+TEST(Cli, SameBytesForOneAndTwoThreads) {
+  const fs::path d = Fresh("threads");
+  const std::string args = EvalArgs(kDev, kCsv, "mssd,mspd,ad,add,adi") + " --quiet";
+  ASSERT_EQ(RunBopeval(args + " --threads 1 --out " + (d / "t1").string()).code, 0);
+  ASSERT_EQ(RunBopeval(args + " --threads 2 --out " + (d / "t2").string()).code, 0);
+  const auto a = TreeBytes(d / "t1"), b = TreeBytes(d / "t2");
+  EXPECT_GT(a.size(), 50u);
+  EXPECT_TRUE(a == b);
+}
+
+TEST(Cli, ScoresOnBopToolkitTree) {
+  const fs::path d = Fresh("scores");
+  fs::copy(kDev / "reference/synth_icmi-test", d / "synth_icmi-test", fs::copy_options::recursive);
+  const RunResult r = RunBopeval("scores --quiet --datasets-path " + kDev.string() +
+                                 " --result-dir " + (d / "synth_icmi-test").string() +
+                                 " --results " + kCsv.string() + " --errors mssd,mspd");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json mine = LoadJsonFile(d / "synth_icmi-test/scores_bop19.json");
+  EXPECT_EQ(mine["bop19_average_recall_mssd"], ref["bop19_average_recall_mssd"]);
+  EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
+}
+
+}  // namespace
+}  // namespace bopeval

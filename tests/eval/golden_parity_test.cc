@@ -1,0 +1,210 @@
+// Parity with bop_toolkit on the golden case (tests/data/golden, copied from
+// ../shared/golden): its error files, matches, scores and scores_bop19.json.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "dataset/json_io.h"
+#include "eval/bop19.h"
+#include "eval/errors_stage.h"
+#include "eval/scores_stage.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
+const fs::path kRef = kDev / "reference/synth_icmi-test";
+const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+DatasetData Golden() {
+  DatasetLoadOptions lo;
+  lo.datasets_path = kDev;
+  return LoadDatasetData("icmi", "test", "", lo);
+}
+
+void ExpectClose(double ours, double ref, double rel, const std::string& what) {
+  if (std::isinf(ref)) {
+    EXPECT_TRUE(std::isinf(ours) && (ours > 0) == (ref > 0)) << what << " ours=" << ours;
+  } else {
+    EXPECT_NEAR(ours, ref, rel * std::max(1.0, std::abs(ref))) << what;
+  }
+}
+
+class ErrorParity : public ::testing::TestWithParam<ErrorType> {};
+
+TEST_P(ErrorParity, PerEstimateErrorsEqualBopToolkit) {
+  const DatasetData data = Golden();
+  const ResultsData results = LoadResults(kCsv, data);
+  const ErrorType type = GetParam();
+  ErrorsOptions eo;
+  eo.quiet = true;
+  const ErrorSet ours = ComputeErrors(data, results, type, eo);
+  const fs::path dir = kRef / ErrorSignature(type, -1);
+  size_t pairs = 0;
+  for (int scene_id : ours.scene_order) {
+    const SceneErrors ref = LoadErrorFile(dir / fmt::format("errors_{:06d}.json", scene_id));
+    const SceneErrors& mine = ours.scenes.at(scene_id);
+    ASSERT_EQ(mine.size(), ref.size()) << "scene " << scene_id;
+    for (size_t i = 0; i < ref.size(); ++i) {
+      EXPECT_EQ(mine[i].im_id, ref[i].im_id);
+      EXPECT_EQ(mine[i].obj_id, ref[i].obj_id);
+      EXPECT_EQ(mine[i].est_id, ref[i].est_id);
+      EXPECT_EQ(mine[i].score, ref[i].score);
+      ASSERT_EQ(mine[i].errors.size(), ref[i].errors.size());
+      for (size_t g = 0; g < ref[i].errors.size(); ++g) {
+        EXPECT_EQ(mine[i].errors[g].gt_id, ref[i].errors[g].gt_id);
+        EXPECT_EQ(mine[i].errors[g].visib_fract, ref[i].errors[g].visib_fract);
+        ExpectClose(mine[i].errors[g].values.at(0), ref[i].errors[g].values.at(0), 1e-9,
+                    fmt::format("{} scene {} record {} gt {}", ErrorTypeName(type), scene_id, i,
+                                ref[i].errors[g].gt_id));
+        ++pairs;
+      }
+    }
+  }
+  EXPECT_EQ(pairs, 93u);  // reference/summary.json: n_est_gt_pairs
+}
+
+INSTANTIATE_TEST_SUITE_P(Golden, ErrorParity,
+                         ::testing::Values(ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd,
+                                           ErrorType::kAdd, ErrorType::kAdi),
+                         [](const auto& info) { return ErrorTypeName(info.param); });
+
+TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
+  EvalOptions opt;
+  opt.datasets_path = kDev;
+  opt.out_dir = TempDir("eval");
+  opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
+                ErrorType::kAdi};
+  opt.quiet = true;
+  const EvalSummary s = RunEval(kCsv, opt);
+  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json mine = LoadJsonFile(opt.out_dir / "synth_icmi-test/scores_bop19.json");
+  EXPECT_EQ(mine["bop19_average_recall_mssd"].get<double>(),
+            ref["bop19_average_recall_mssd"].get<double>());
+  EXPECT_EQ(mine["bop19_average_recall_mspd"].get<double>(),
+            ref["bop19_average_recall_mspd"].get<double>());
+  EXPECT_EQ(mine["bop19_average_time_per_image"].get<double>(),
+            ref["bop19_average_time_per_image"].get<double>());
+  const Json summary = LoadJsonFile(kDev / "reference/summary.json");
+  for (ErrorType t : opt.errors) {
+    const std::string name = ErrorTypeName(t);
+    const Json& rr = summary["recalls"][name]["recall"];
+    const ErrorTypeScores* ts = s.Find(t);
+    ASSERT_NE(ts, nullptr);
+    ASSERT_EQ(ts->recalls.size(), rr.size());
+    for (size_t i = 0; i < rr.size(); ++i)
+      EXPECT_NEAR(ts->recalls[i], rr[i].get<double>(), 1e-12) << name << " th " << i;
+    EXPECT_NEAR(ts->average_recall, summary["average_recall"][name].get<double>(), 1e-12) << name;
+  }
+  for (const char* t : {"ad", "add", "adi"}) {
+    const ErrorTypeScores* ts = s.Find(ParseErrorType(t));
+    EXPECT_EQ(ts->recalls[1], summary["recall_at_0.1d"][t].get<double>()) << t;
+  }
+  // Our scores files are byte-identical to bop_toolkit's; matches agree in
+  // every field, errors to 1e-9 (they come from our own error values).
+  for (const char* sig : {"error=mssd_ntop=-1", "error=mspd_ntop=-1", "error=ad_ntop=-1",
+                          "error=add_ntop=-1", "error=adi_ntop=-1"}) {
+    for (const auto& e : fs::directory_iterator(kRef / sig)) {
+      const std::string f = e.path().filename().string();
+      const fs::path mine_f = opt.out_dir / "synth_icmi-test" / sig / f;
+      ASSERT_TRUE(fs::exists(mine_f)) << mine_f;
+      if (f.rfind("scores_", 0) == 0) {
+        EXPECT_EQ(ReadFileText(mine_f), ReadFileText(e.path())) << sig << "/" << f;
+      } else if (f.rfind("matches_", 0) == 0) {
+        const Json a = LoadJsonFile(mine_f), b = LoadJsonFile(e.path());
+        ASSERT_EQ(a.size(), b.size());
+        for (size_t i = 0; i < a.size(); ++i) {
+          for (const char* k : {"est_id", "gt_id", "im_id", "obj_id", "scene_id", "valid",
+                                "gt_visib_fract", "score"})
+            EXPECT_EQ(a[i][k], b[i][k]) << sig << "/" << f << " [" << i << "]." << k;
+          if (b[i]["error"].is_array())
+            ExpectClose(a[i]["error"][0].get<double>(), b[i]["error"][0].get<double>(), 1e-9,
+                        f + " error");
+        }
+      }
+    }
+  }
+}
+
+TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {
+  const fs::path dir = TempDir("scores") / "synth_icmi-test";
+  fs::create_directories(dir);
+  for (const char* sig : {"error=mssd_ntop=-1", "error=mspd_ntop=-1", "error=ad_ntop=-1"}) {
+    fs::create_directories(dir / sig);
+    for (int s = 1; s <= 4; ++s) {
+      const std::string f = fmt::format("errors_{:06d}.json", s);
+      fs::copy_file(kRef / sig / f, dir / sig / f);
+    }
+  }
+  EvalOptions opt;
+  opt.datasets_path = kDev;
+  opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd};
+  opt.times_csv = kCsv;
+  const EvalSummary s = RunScores(dir, opt);
+  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  EXPECT_EQ(s.Find(ErrorType::kMssd)->average_recall,
+            ref["bop19_average_recall_mssd"].get<double>());
+  EXPECT_EQ(s.Find(ErrorType::kMspd)->average_recall,
+            ref["bop19_average_recall_mspd"].get<double>());
+  EXPECT_EQ(s.average_time_per_image, ref["bop19_average_time_per_image"].get<double>());
+  for (const char* sig : {"error=mssd_ntop=-1", "error=mspd_ntop=-1", "error=ad_ntop=-1"}) {
+    for (const auto& e : fs::directory_iterator(kRef / sig)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("errors_", 0) == 0) continue;
+      EXPECT_EQ(ReadFileText(dir / sig / f), ReadFileText(e.path())) << sig << "/" << f;
+    }
+  }
+}
+
+TEST(GoldenScores, GroundTruthAsEstimatesScoresOne) {
+  const DatasetData data = Golden();
+  // One row per GT instance of every target image.
+  std::vector<Estimate> ests;
+  for (const SceneTargets& st : data.targets) {
+    for (const ImageTargets& it : st.images) {
+      const auto& gts = data.scenes.at(st.scene_id).gt.at(it.im_id);
+      for (const GtInstance& g : gts) {
+        Estimate e;
+        e.scene_id = st.scene_id;
+        e.im_id = it.im_id;
+        e.obj_id = g.obj_id;
+        // Higher visibility first, so the top inst_count rows of each target
+        // are the valid (most visible) instances.
+        e.score = data.scenes.at(st.scene_id).gt_info.at(it.im_id)[&g - gts.data()].visib_fract;
+        e.R = g.cam_R_m2c;
+        e.t = g.cam_t_m2c;
+        e.time = 0.5;
+        ests.push_back(e);
+      }
+    }
+  }
+  const fs::path tmp = TempDir("gt");
+  const fs::path csv = tmp / "gt_icmi-test.csv";
+  std::ofstream(csv) << ResultsCsvText(ests);
+  EvalOptions opt;
+  opt.datasets_path = kDev;
+  opt.out_dir = tmp / "eval";
+  opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
+                ErrorType::kAdi};
+  opt.quiet = true;
+  const EvalSummary s = RunEval(csv, opt);
+  for (const ErrorTypeScores& t : s.types) {
+    EXPECT_EQ(t.average_recall, 1.0) << ErrorTypeName(t.type);
+  }
+}
+
+}  // namespace
+}  // namespace bopeval

@@ -1,0 +1,1 @@
+bopeval_add_test(metrics_test SOURCES pose_error_test.cc LIBS bopeval_metrics)

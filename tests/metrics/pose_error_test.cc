@@ -1,0 +1,66 @@
+#include "metrics/pose_error.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace bopeval {
+namespace {
+
+Points3 Cube() {
+  Points3 p(3, 8);
+  int k = 0;
+  for (int x : {-1, 1})
+    for (int y : {-1, 1})
+      for (int z : {-1, 1}) p.col(k++) = Eigen::Vector3d(10 * x, 10 * y, 10 * z);
+  return p;
+}
+
+const std::vector<SymTransform> kIdentityOnly = {SymTransform{}};
+
+TEST(PoseError, TranslationOnly) {
+  const Points3 pts = Cube();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d tg(0, 0, 500), te(3, 4, 500);
+  EXPECT_DOUBLE_EQ(Add(I, te, I, tg, pts), 5.0);
+  EXPECT_DOUBLE_EQ(Mssd(I, te, I, tg, pts, kIdentityOnly), 5.0);
+  EXPECT_DOUBLE_EQ(Te(te, tg), 5.0);
+  EXPECT_DOUBLE_EQ(Re(I, I), 0.0);
+  // Translation parallel to the image plane at depth 500 + z: vertex shift
+  // in pixels = f * 5 / Z; max at the nearest vertices (Z = 490).
+  Eigen::Matrix3d K;
+  K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
+  EXPECT_NEAR(Mspd(I, te, I, tg, K, pts, kIdentityOnly), 500.0 * 5.0 / 490.0, 1e-9);
+  EXPECT_NEAR(Proj(I, te, I, tg, K, pts), 0.5 * (500.0 * 5 / 490 + 500.0 * 5 / 510), 1e-9);
+}
+
+TEST(PoseError, RotationAndSymmetry) {
+  const Points3 pts = Cube();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Rz =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d t(0, 0, 500);
+  EXPECT_NEAR(Re(Rz, I), 90.0, 1e-12);
+  // A cube is symmetric under 90 deg about z: ADI and symmetric MSSD are 0.
+  EXPECT_NEAR(Adi(Rz, t, I, t, pts), 0.0, 1e-12);
+  std::vector<SymTransform> syms = {SymTransform{}, SymTransform{Rz, Eigen::Vector3d::Zero()}};
+  EXPECT_NEAR(Mssd(Rz, t, I, t, pts, syms), 0.0, 1e-12);
+  // Without the symmetry each vertex moves by |(x,y) - (-y,x)| = sqrt(2 (x^2 + y^2)) = 20.
+  EXPECT_NEAR(Mssd(Rz, t, I, t, pts, kIdentityOnly), 20.0, 1e-12);
+  EXPECT_NEAR(Add(Rz, t, I, t, pts), 20.0, 1e-12);
+}
+
+TEST(PoseError, Precheck) {
+  EXPECT_TRUE(CentersFarApart(Eigen::Vector3d(0, 0, 100), Eigen::Vector3d(0, 0, 200), 100.0));
+  EXPECT_FALSE(CentersFarApart(Eigen::Vector3d(0, 0, 100), Eigen::Vector3d(0, 0, 199), 100.0));
+}
+
+TEST(PoseError, ReUsesInverseAndClamps) {
+  // Slightly non-orthonormal R: trace may exceed 3; clamp keeps acos finite.
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (1 + 1e-9);
+  EXPECT_EQ(Re(R, Eigen::Matrix3d::Identity()), 0.0);
+}
+
+}  // namespace
+}  // namespace bopeval

@@ -1,0 +1,1 @@
+bopeval_add_test(symmetry_test SOURCES symmetry_test.cc LIBS bopeval_symmetry)

@@ -1,0 +1,55 @@
+#include "symmetry/symmetry.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace bopeval {
+namespace {
+
+TEST(Symmetry, NoSymmetryIsIdentityOnly) {
+  const auto s = SymmetryTransformations(ModelInfo{});
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_TRUE(s[0].R.isIdentity());
+  EXPECT_TRUE(s[0].t.isZero());
+}
+
+TEST(Symmetry, ContinuousAxisWithFlipGives630) {
+  ModelInfo info;
+  info.symmetries_continuous.push_back({Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(1, 2, 0)});
+  Eigen::Matrix4d flip = Eigen::Matrix4d::Identity();
+  flip(1, 1) = -1;
+  flip(2, 2) = -1;
+  flip(2, 3) = 10;
+  info.symmetries_discrete.push_back(flip);
+  const auto s = SymmetryTransformations(info);
+  ASSERT_EQ(s.size(), 630u);  // ceil(pi / 0.01) = 315 per discrete element
+  const double step = 2.0 * M_PI / 315;
+  EXPECT_DOUBLE_EQ(step, 0.019946620022792336);
+  for (int i = 0; i < 315; ++i) {
+    const Eigen::Matrix3d expected =
+        Eigen::AngleAxisd(i * step, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_TRUE(s[i].R.isApprox(expected, 1e-12)) << i;
+    // The offset point lies on the axis and stays fixed.
+    const Eigen::Vector3d o(1, 2, 0);
+    EXPECT_TRUE((s[i].R * o + s[i].t).isApprox(o, 1e-12));
+  }
+  // Second block: continuous composed with the flip, t = R_c t_d + t_c.
+  EXPECT_TRUE(s[315].R.isApprox(flip.block<3, 3>(0, 0), 1e-12));
+  EXPECT_NEAR(s[315].t.z(), 10.0, 1e-12);
+}
+
+TEST(Symmetry, StepCount) {
+  ModelInfo info;
+  info.symmetries_continuous.push_back({Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero()});
+  info.symmetries_continuous.push_back({Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero()});
+  EXPECT_EQ(SymmetryTransformations(info).size(), 630u);  // concatenated, not products
+  SymmetryOptions opt;
+  opt.max_sym_disc_step = 0.1;
+  EXPECT_EQ(SymmetryTransformations(info, opt).size(), 64u);  // 2 * ceil(31.4)
+}
+
+}  // namespace
+}  // namespace bopeval
