@@ -22,7 +22,7 @@ struct CommonArgs {
   bool quiet = false;
   int n_top = -1;
   double visib_gt_min = -1;
-  double rot_tol = 1e-3;
+  double rot_tol = 2e-2;
   double max_sym_disc_step = 0.01;
   std::optional<double> vsd_delta;
   std::optional<int> im_width, im_height;

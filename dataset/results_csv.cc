@@ -129,11 +129,17 @@ std::vector<Estimate> LoadResultsCsv(const std::filesystem::path& path, const Cs
 std::string ResultsCsvText(const std::vector<Estimate>& ests) {
   std::string out = "scene_id,im_id,obj_id,score,R,t,time\n";
   for (const Estimate& e : ests) {
-    out += fmt::format("{},{},{},{},", e.scene_id, e.im_id, e.obj_id, PyFloatRepr(e.score));
-    for (int i = 0; i < 9; ++i) out += (i ? " " : "") + PyFloatRepr(e.R(i / 3, i % 3));
-    out += ",";
-    for (int i = 0; i < 3; ++i) out += (i ? " " : "") + PyFloatRepr(e.t[i]);
-    out += "," + PyFloatRepr(e.time) + "\n";
+    std::string r, t;
+    for (int i = 0; i < 9; ++i) {
+      if (i) r.push_back(' ');
+      r.append(PyFloatRepr(e.R(i / 3, i % 3)));
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (i) t.push_back(' ');
+      t.append(PyFloatRepr(e.t[i]));
+    }
+    out.append(fmt::format("{},{},{},{},{},{},{}\n", e.scene_id, e.im_id, e.obj_id,
+                           PyFloatRepr(e.score), r, t, PyFloatRepr(e.time)));
   }
   return out;
 }

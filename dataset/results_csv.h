@@ -21,8 +21,10 @@ struct Estimate {
 
 struct CsvOptions {
   // Max |R^T R - I| element and |det R - 1| accepted as a rotation. bop_toolkit
-  // does not check; 1e-3 accepts the 6-decimal rotations real submissions write.
-  double rotation_tolerance = 1e-3;
+  // does not check. Real files need slack: submissions write 6 decimals
+  // (~6e-7), and the rotations of LM-O's own ground truth, which GT-derived
+  // result files copy, deviate by up to 9.4e-3 (det 1 - 1.4e-2).
+  double rotation_tolerance = 2e-2;
 };
 
 // Parses the file with bop_toolkit's rules (header only on line 1, exactly

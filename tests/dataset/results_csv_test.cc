@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "dataset/input_error.h"
 
 namespace bopeval {
@@ -57,13 +59,15 @@ TEST(ResultsCsv, NanAndInfAreRejected) {
 }
 
 TEST(ResultsCsv, NotARotation) {
-  const InputError e = ParseError("1,0,5,0.5,1 0 0 0 1 0 0 0 1.01,1 2 3,1\n");
+  const InputError e = ParseError("1,0,5,0.5,1 0 0 0 1 0 0 0 1.05,1 2 3,1\n");
   EXPECT_EQ(e.field(), "R");
   // A reflection is orthonormal but not a rotation.
   EXPECT_EQ(ParseError("1,0,5,0.5,-1 0 0 0 1 0 0 0 1,1 2 3,1\n").field(), "R");
-  // Six decimals (as real submissions write) pass the 1e-3 tolerance.
+  // Six decimals (as real submissions write) and LM-O's GT rotations pass the
+  // 2e-2 tolerance.
   EXPECT_NO_THROW(ParseResultsCsv(
       "1,0,5,0.5,0.707107 -0.707107 0 0.707107 0.707107 0 0 0 1,1 2 3,1\n", "r.csv"));
+  EXPECT_NO_THROW(ParseResultsCsv("1,0,5,0.5,1 0 0 0 1 0 0 0 1.009,1 2 3,1\n", "r.csv"));
 }
 
 TEST(ResultsCsv, WrongNumberOfRotationValues) {
@@ -102,6 +106,33 @@ TEST(ResultsCsv, RoundTrip) {
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].t, ests[0].t);
   EXPECT_EQ(again[0].R, ests[0].R);
+}
+
+}  // namespace
+}  // namespace bopeval
+
+namespace bopeval {
+namespace {
+
+const std::filesystem::path kReal = std::filesystem::path(BOPEVAL_TEST_DATA) / "real_csv";
+
+TEST(ResultsCsvReal, AcceptsRealSubmissionAndGtFiles) {
+  // MegaPose+CNOS on LM-O: 1645 rows, 200 images, numpy mean time 39.737322992401126.
+  const auto mp = LoadResultsCsv(
+      kReal / "cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv");
+  EXPECT_EQ(mp.size(), 1645u);
+  const TimingInfo t = CheckTimings(mp, "mp");
+  EXPECT_TRUE(t.available);
+  EXPECT_NEAR(t.average_per_image, 39.737322992401126, 1e-12);
+  // Rows copied from LM-O's ground truth, whose rotations deviate from
+  // orthonormal by up to 9.4e-3: accepted by the default tolerance.
+  const auto gt = LoadResultsCsv(kReal / "gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv");
+  EXPECT_EQ(gt.size(), 1445u);
+  EXPECT_EQ(CheckTimings(gt, "gt").average_per_image, 1.0);
+  CsvOptions strict;
+  strict.rotation_tolerance = 1e-3;
+  EXPECT_THROW(LoadResultsCsv(kReal / "gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv", strict),
+               InputError);
 }
 
 }  // namespace
