@@ -162,8 +162,8 @@ void ModelScene::IntersectPacket(const Eigen::Vector3d& origin, const Eigen::Vec
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  RTCRayHit16 rh;
-  int valid[kPacketSize];
+  alignas(64) RTCRayHit16 rh;          // Embree requires 64-byte alignment of the packet
+  alignas(64) int valid[kPacketSize];  // ... and of the valid mask
   const bool origin_ok = AllFinite(origin);
   for (int i = 0; i < kPacketSize; ++i) {
     const bool active = i < count && origin_ok && AllFinite(directions[i]);

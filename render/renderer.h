@@ -44,8 +44,8 @@ struct RenderOptions {
   // Cast rays only inside the projection of the model's 3D box (clamped to the canvas); the
   // whole canvas when a box corner has Z <= 0. Gives the same image as false.
   bool restrict_to_box = true;
-  // Split rows over TBB tasks. The output does not depend on it; turn it off when the caller
-  // already runs renders in parallel.
+  // Split bands of 4 rows over TBB tasks. The output does not depend on it; leave it off
+  // when the caller already runs renders in parallel.
   bool parallel = false;
   // Trace 4x4 pixel tiles as 16-ray Embree packets (about 2.5x faster than single rays; the
   // images were identical to single-ray ones on every pose of the test data).

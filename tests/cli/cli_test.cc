@@ -138,7 +138,9 @@ TEST(Cli, MissingAndMalformedFiles) {
     const fs::path ds = CopyDataset("badjson");
     const fs::path gt = ds / "icmi/test/000002/scene_gt.json";
     std::string text = ReadFileText(gt);
-    text.insert(text.find("\"cam_R_m2c\""), "{");
+    const size_t at = text.find("\"cam_R_m2c\"");
+    ASSERT_NE(at, std::string::npos);
+    text = text.substr(0, at) + std::string(1, '{') + text.substr(at);
     std::ofstream(gt) << text;
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "000002/scene_gt.json:");
   }
