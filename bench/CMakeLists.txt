@@ -1,2 +1,2 @@
 add_executable(bench_eval bench_eval.cc)
-target_link_libraries(bench_eval PRIVATE bopeval_eval bopeval_render fmt::fmt TBB::tbb)
+target_link_libraries(bench_eval PRIVATE bopeval_eval bopeval_metrics bopeval_render fmt::fmt TBB::tbb)

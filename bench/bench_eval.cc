@@ -8,11 +8,14 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <string>
 
+#include "dataset/image.h"
 #include "eval/bop19.h"
 #include "eval/errors_stage.h"
 #include "eval/scores_stage.h"
+#include "metrics/vsd.h"
 #include "render/renderer.h"
 
 using namespace bopeval;
@@ -93,6 +96,49 @@ int main(int argc, char** argv) {
     fmt::print("| {} errors | {} | {} | {:.4f} | {:.4f} | {:.4f} |\n", ErrorTypeName(t), n_est,
                n_pairs, 1e3 * per_thread_count[0] / n_est, 1e3 * per_thread_count[0] / n_pairs,
                1e3 * per_thread_count[1] / n_est);
+  }
+  // VSD alone (depth images already in memory): both renders + VSD per pair, and VSD with
+  // the GT render reused, single thread.
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    ErrorsOptions eo;
+    eo.quiet = true;
+    const ErrorSet set = ComputeErrors(data, results, ErrorType::kMssd, eo);  // the pairs
+    struct Pair {
+      const Estimate* est;
+      const GtInstance* gt;
+      const CameraInfo* cam;
+      const DepthImage* depth;
+      double diameter;
+    };
+    std::map<std::pair<int, int>, DepthImage> depths;
+    std::vector<Pair> pairs;
+    const BopPaths paths = data.paths();
+    for (const auto& [scene_id, recs] : set.scenes) {
+      const SceneData& sd = data.scenes.at(scene_id);
+      for (const ErrorRecord& r : recs) {
+        auto key = std::make_pair(scene_id, r.im_id);
+        if (!depths.count(key))
+          depths[key] =
+              LoadDepthImage(paths.Depth(scene_id, r.im_id), sd.camera.at(r.im_id).depth_scale);
+        const int idx = results.groups.at({scene_id, r.im_id, r.obj_id})[r.est_id];
+        for (const GtError& g : r.errors)
+          pairs.push_back({&results.estimates[idx], &sd.gt.at(r.im_id)[g.gt_id],
+                           &sd.camera.at(r.im_id), &depths[key],
+                           data.models_info.at(r.obj_id).diameter});
+      }
+    }
+    VsdParams vp;
+    vp.delta = *data.params.vsd_delta;
+    RenderOptions ro;
+    const auto t0 = Clock::now();
+    for (int r = 0; r < reps; ++r)
+      for (const Pair& p : pairs)
+        Vsd(renderer, p.gt->obj_id, p.est->R, p.est->t, p.gt->cam_R_m2c, p.gt->cam_t_m2c, *p.depth,
+            p.cam->K, p.diameter, vp, ro);
+    const double full = Seconds(t0) / reps / pairs.size();
+    fmt::print("| vsd metric only (2 renders + VSD, depth in memory) | - | {} | - | {:.4f} | - |\n",
+               pairs.size(), 1e3 * full);
   }
   // Scores stage: matching + recalls for the 10 MSSD thresholds.
   {

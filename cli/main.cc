@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli/gt_info_command.h"
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/bop19.h"
@@ -142,6 +143,8 @@ int main(int argc, char** argv) {
   scores->add_option("--results", score_results, "Results CSV, to read per-image times from")
       ->check(CLI::ExistingFile);
 
+  const auto gt_info = AddGtInfoCommand(app);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -168,6 +171,7 @@ int main(int argc, char** argv) {
     }
   };
 
+  if (const int rc = RunGtInfoCommand(*gt_info); rc >= 0) return rc;
   if (*eval) {
     return run(eval_args, [&](const EvalOptions& o) {
       for (const auto& csv : eval_results) PrintSummary(RunEval(csv, o));

@@ -90,6 +90,30 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
                                data.params.im_height);
   });
 
+  // VSD: one GT render per GT instance that some estimate is compared with.
+  std::map<std::tuple<int, int, int>, size_t> gt_render_index;
+  std::vector<std::tuple<int, int, int>> gt_render_keys;
+  if (type == ErrorType::kVsd) {
+    for (const Job& j : jobs) {
+      const auto& im_gt = data.scenes.at(j.scene_id).gt.at(j.im_id);
+      for (int g = 0; g < static_cast<int>(im_gt.size()); ++g) {
+        if (im_gt[g].obj_id != j.obj_id) continue;
+        const auto key = std::make_tuple(j.scene_id, j.im_id, g);
+        if (gt_render_index.emplace(key, gt_render_keys.size()).second)
+          gt_render_keys.push_back(key);
+      }
+    }
+  }
+  std::vector<DepthPatch> gt_renders(gt_render_keys.size());
+  tbb::parallel_for(size_t(0), gt_render_keys.size(), [&](size_t i) {
+    const auto [scene_id, im_id, gt_id] = gt_render_keys[i];
+    const SceneData& sd = data.scenes.at(scene_id);
+    const GtInstance& gt = sd.gt.at(im_id)[gt_id];
+    gt_renders[i] =
+        RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_R_m2c, gt.cam_t_m2c, sd.camera.at(im_id).K,
+                       data.params.im_width, data.params.im_height);
+  });
+
   std::vector<ErrorRecord> records(jobs.size());
   Progress progress(fmt::format("errors {}", ErrorTypeName(type)), static_cast<long>(jobs.size()),
                     opt.quiet);
@@ -120,8 +144,10 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
       switch (type) {
         case ErrorType::kVsd: {
           const DepthImage& depth = depths[depth_index.at({j.scene_id, j.im_id})];
-          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, est.R, est.t, R_g,
-                                       t_g, cam.K, depth, vsd_delta, opt.vsd_taus,
+          const DepthPatch& gt_render =
+              gt_renders[gt_render_index.at(std::make_tuple(j.scene_id, j.im_id, gt_id))];
+          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, est.R, est.t, t_g,
+                                       gt_render, cam.K, depth, vsd_delta, opt.vsd_taus,
                                        opt.vsd_normalized_by_diameter);
           break;
         }

@@ -3,10 +3,23 @@
 #include "metrics/vsd.h"
 
 namespace bopeval {
+namespace {
+RenderOptions SingleThreaded() {
+  RenderOptions ro;
+  ro.parallel = false;  // the errors stage runs estimates in parallel
+  return ro;
+}
+}  // namespace
+
+DepthPatch RenderGtForVsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R_g,
+                          const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, int width,
+                          int height) {
+  return RenderForVsd(renderer, obj_id, R_g, t_g, K, width, height, SingleThreaded());
+}
 
 std::vector<double> ComputeVsdErrors(const Renderer& renderer, int obj_id, double diameter,
                                      const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e,
-                                     const Eigen::Matrix3d& R_g, const Eigen::Vector3d& t_g,
+                                     const Eigen::Vector3d& t_g, const DepthPatch& gt_render,
                                      const Eigen::Matrix3d& K, const DepthImage& depth,
                                      double delta, const std::vector<double>& taus,
                                      bool normalized_by_diameter) {
@@ -14,9 +27,8 @@ std::vector<double> ComputeVsdErrors(const Renderer& renderer, int obj_id, doubl
   p.delta = delta;
   p.taus = taus;
   p.normalized_by_diameter = normalized_by_diameter;
-  RenderOptions ro;
-  ro.parallel = false;  // the errors stage runs estimates in parallel
-  return Vsd(renderer, obj_id, R_e, t_e, R_g, t_g, depth, K, diameter, p, ro);
+  return VsdWithGtRender(renderer, obj_id, R_e, t_e, t_g, gt_render, depth, K, diameter, p,
+                         SingleThreaded());
 }
 
 }  // namespace bopeval

@@ -1,9 +1,11 @@
 // End-to-end tests of the `bopeval` binary, run as a user would.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -172,7 +174,7 @@ std::map<std::string, std::string> TreeBytes(const fs::path& root) {
 
 TEST(Cli, SameBytesForOneAndTwoThreads) {
   const fs::path d = Fresh("threads");
-  const std::string args = EvalArgs(kDev, kCsv, "mssd,mspd,ad,add,adi") + " --quiet";
+  const std::string args = EvalArgs(kDev, kCsv, "vsd,mssd,mspd,ad,add,adi") + " --quiet";
   ASSERT_EQ(RunBopeval(args + " --threads 1 --out " + (d / "t1").string()).code, 0);
   ASSERT_EQ(RunBopeval(args + " --threads 2 --out " + (d / "t2").string()).code, 0);
   const auto a = TreeBytes(d / "t1"), b = TreeBytes(d / "t2");
@@ -191,6 +193,37 @@ TEST(Cli, ScoresOnBopToolkitTree) {
   const Json mine = LoadJsonFile(d / "synth_icmi-test/scores_bop19.json");
   EXPECT_EQ(mine["bop19_average_recall_mssd"], ref["bop19_average_recall_mssd"]);
   EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
+}
+
+TEST(Cli, GtInfoMatchesBopToolkitScripts) {
+  const fs::path d = Fresh("gtinfo");
+  const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kDev.string() +
+                                 " --dataset icmi --out " + d.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  int n = 0;
+  for (int scene = 1; scene <= 4; ++scene) {
+    const std::string sc = fmt::format("{:06d}", scene);
+    const Json ref = LoadJsonFile(kDev / "icmi/test" / sc / "scene_gt_info.json");
+    const Json mine = LoadJsonFile(d / "icmi/test" / sc / "scene_gt_info.json");
+    ASSERT_EQ(mine.size(), ref.size());
+    for (auto it = ref.begin(); it != ref.end(); ++it) {
+      const Json& m = mine[it.key()];
+      ASSERT_EQ(m.size(), it->size());
+      for (size_t g = 0; g < it->size(); ++g, ++n) {
+        const Json& a = m[g];
+        const Json& b = (*it)[g];
+        EXPECT_NEAR(a["visib_fract"].get<double>(), b["visib_fract"].get<double>(), 0.005);
+        for (const char* k : {"px_count_all", "px_count_valid", "px_count_visib"}) {
+          const double ref_n = b[k].get<double>();
+          EXPECT_LE(std::abs(a[k].get<double>() - ref_n), 0.01 * std::max(ref_n, 1.0))
+              << sc << "/" << it.key() << "/" << g << " " << k;
+        }
+      }
+      ASSERT_TRUE(fs::exists(d / "icmi/test" / sc / "mask_visib" /
+                             fmt::format("{:06d}_{:06d}.png", std::stoi(it.key()), 0)));
+    }
+  }
+  EXPECT_EQ(n, 70);
 }
 
 }  // namespace

@@ -139,6 +139,38 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
   }
 }
 
+TEST(GoldenScores, FullBop19WithVsd) {
+  EvalOptions opt;
+  opt.datasets_path = kDev;
+  opt.out_dir = TempDir("bop19");
+  opt.quiet = true;  // default errors: vsd, mssd, mspd
+  const EvalSummary s = RunEval(kCsv, opt);
+  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json mine = LoadJsonFile(opt.out_dir / "synth_icmi-test/scores_bop19.json");
+  ASSERT_EQ(mine.size(), 5u);
+  // VSD depends on the renderer (Embree vs vispy): the tolerance is 1e-3; on this
+  // case the 100 VSD recalls and hence the file come out identical.
+  EXPECT_NEAR(mine["bop19_average_recall_vsd"].get<double>(),
+              ref["bop19_average_recall_vsd"].get<double>(), 1e-3);
+  EXPECT_NEAR(mine["bop19_average_recall"].get<double>(), ref["bop19_average_recall"].get<double>(),
+              1e-3);
+  EXPECT_EQ(mine["bop19_average_recall_mssd"], ref["bop19_average_recall_mssd"]);
+  EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
+  EXPECT_EQ(mine["bop19_average_time_per_image"], ref["bop19_average_time_per_image"]);
+  // Per (tau, theta) VSD recalls within 1e-3 of bop_toolkit's scores files.
+  const ErrorTypeScores* vsd = s.Find(ErrorType::kVsd);
+  ASSERT_NE(vsd, nullptr);
+  ASSERT_EQ(vsd->recalls.size(), 100u);
+  size_t k = 0;
+  for (double tau : Bop19Fractions()) {
+    for (double th : Bop19Fractions()) {
+      const Json r = LoadJsonFile(kRef / ErrorSignature(ErrorType::kVsd, -1, 15.0, tau) /
+                                  ("scores_" + ScoreSignature(th, -1) + ".json"));
+      EXPECT_NEAR(vsd->recalls[k++], r["recall"].get<double>(), 1e-3) << tau << " " << th;
+    }
+  }
+}
+
 TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {
   const fs::path dir = TempDir("scores") / "synth_icmi-test";
   fs::create_directories(dir);
