@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 
+#include "cli/cli_util.h"
 #include "dataset/bop_dataset.h"
 #include "dataset/image.h"
 #include "dataset/input_error.h"
@@ -58,11 +59,8 @@ std::shared_ptr<GtInfoCommand> AddGtInfoCommand(CLI::App& app) {
 
 int RunGtInfoCommand(const GtInfoCommand& c) {
   if (!*c.app) return -1;
-  std::unique_ptr<tbb::global_control> gc;
-  if (c.threads > 0)
-    gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               c.threads);
-  try {
+  const auto limit = LimitThreads(c.threads);
+  return GuardedRun([&] {
     DatasetOverrides ov;
     ov.im_width = c.im_width;
     ov.im_height = c.im_height;
@@ -143,16 +141,7 @@ int RunGtInfoCommand(const GtInfoCommand& c) {
     progress.Finish();
     std::printf("%s\n", (c.in_place ? paths.SplitDir() : out_root).c_str());
     return 0;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "\nbopeval: internal error: %s\n", e.what());
-    return 3;
-  }
+  });
 }
 
 }  // namespace bopeval

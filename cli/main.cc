@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli/cli_util.h"
 #include "cli/gt_info_command.h"
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
@@ -152,23 +153,11 @@ int main(int argc, char** argv) {
   }
 
   auto run = [&](const CommonArgs& a, auto&& body) -> int {
-    std::unique_ptr<tbb::global_control> gc;
-    if (a.threads > 0)
-      gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                 a.threads);
-    try {
+    const auto limit = LimitThreads(a.threads);
+    return GuardedRun([&] {
       body(ToOptions(a));
       return 0;
-    } catch (const InputError& e) {
-      std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
-      return 2;
-    } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "\nbopeval: internal error: %s\n", e.what());
-      return 3;
-    }
+    });
   };
 
   if (const int rc = RunGtInfoCommand(*gt_info); rc >= 0) return rc;

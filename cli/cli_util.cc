@@ -1,0 +1,31 @@
+#include "cli/cli_util.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "dataset/input_error.h"
+
+namespace bopeval {
+
+int GuardedRun(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nbopeval: internal error: %s\n", e.what());
+    return 3;
+  }
+}
+
+std::unique_ptr<tbb::global_control> LimitThreads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               threads);
+}
+
+}  // namespace bopeval
