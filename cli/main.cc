@@ -8,6 +8,9 @@
 
 #include "cli/cli_util.h"
 #include "cli/gt_info_command.h"
+#include "cli/paper_commands.h"
+#include "cli/run_command.h"
+#include "cli/synth_command.h"
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/bop19.h"
@@ -145,6 +148,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
 
   const auto gt_info = AddGtInfoCommand(app);
+  PaperCommandArgs paper_args;
+  AddPaperCommands(app, &paper_args);
+  SynthCommand synth(&app);
+  RunCommandArgs run_args;
+  CLI::App* run_cmd = AddRunCommand(&app, &run_args);
 
   try {
     app.parse(argc, argv);
@@ -161,6 +169,9 @@ int main(int argc, char** argv) {
   };
 
   if (const int rc = RunGtInfoCommand(*gt_info); rc >= 0) return rc;
+  if (auto rc = RunPaperCommands(paper_args)) return *rc;
+  if (*run_cmd) return RunRunCommand(run_args);
+  if (synth.selected()) return synth.Run();
   if (*eval) {
     return run(eval_args, [&](const EvalOptions& o) {
       for (const auto& csv : eval_results) PrintSummary(RunEval(csv, o));

@@ -1,5 +1,5 @@
 add_library(bopeval_dataset
-  bop_dataset.cc dataset_params.cc image.cc input_error.cc json_io.cc model.cc numeric.cc progress.cc
+  bop_dataset.cc bop_writers.cc dataset_params.cc image.cc input_error.cc json_io.cc model.cc numeric.cc progress.cc
   results_csv.cc scene.cc targets.cc)
 target_include_directories(bopeval_dataset PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_dataset

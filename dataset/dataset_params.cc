@@ -35,7 +35,7 @@ std::vector<int> ScenesFromFolders(const std::filesystem::path& split_path) {
 
 std::vector<std::string> KnownDatasetNames() {
   return {"lm",    "lmo", "tless", "tudl", "tyol", "ruapc",  "icmi",  "icbin",
-          "itodd", "hb",  "hbs",   "ycbv", "hope", "hopev2", "handal"};
+          "itodd", "hb",  "hbs",   "ycbv", "hope", "hopev2", "handal", "synth"};
 }
 
 DatasetParams GetDatasetParams(const std::string& dataset, const std::string& split,
@@ -153,6 +153,11 @@ DatasetParams GetDatasetParams(const std::string& dataset, const std::string& sp
     p.im_width = 1920;
     p.im_height = 1440;
     p.rgb_ext = ".jpg";
+  } else if (dataset == "synth") {
+    // `bopeval synth` datasets: 640x480, VSD delta 15 mm; object and scene ids, and the
+    // symmetric objects for `ad`, come from the files (any --objects / --scenes works).
+    p.vsd_delta = 15;
+    p.known = false;
   } else {
     p.known = false;
     if (!ov.im_width || !ov.im_height) {
@@ -175,11 +180,15 @@ DatasetParams GetDatasetParams(const std::string& dataset, const std::string& sp
   if (!p.known && !datasets_path.empty()) {
     const auto base = datasets_path / p.folder;
     if (!ov.scene_ids) p.scene_ids = ScenesFromFolders(base / p.SplitFolder());
-    if (!ov.obj_ids) {
-      const auto info_path = base / "models_eval" / "models_info.json";
-      if (std::filesystem::exists(info_path)) {
-        for (const auto& [id, info] : LoadModelsInfo(info_path)) p.obj_ids.push_back(id);
-      }
+    const auto info_path = base / "models_eval" / "models_info.json";
+    if (std::filesystem::exists(info_path)) {
+      const auto infos = LoadModelsInfo(info_path);
+      if (!ov.obj_ids)
+        for (const auto& [id, info] : infos) p.obj_ids.push_back(id);
+      if (!ov.symmetric_obj_ids && dataset == "synth")
+        for (const auto& [id, info] : infos)
+          if (!info.symmetries_discrete.empty() || !info.symmetries_continuous.empty())
+            p.symmetric_obj_ids.push_back(id);
     }
   }
   return p;

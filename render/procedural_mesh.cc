@@ -59,7 +59,8 @@ ObjectModel TriMesh::ToModel(int obj_id) const {
   ObjectModel m;
   m.obj_id = obj_id;
   m.vertices.resize(3, static_cast<Eigen::Index>(vertices.size()));
-  for (size_t i = 0; i < vertices.size(); ++i) m.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
+  for (size_t i = 0; i < vertices.size(); ++i)
+    m.vertices.col(static_cast<Eigen::Index>(i)) = vertices[i];
   m.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
   for (size_t i = 0; i < faces.size(); ++i) m.faces.col(static_cast<Eigen::Index>(i)) = faces[i];
   return m;
@@ -167,10 +168,10 @@ TriMesh IcoSphere(int subdivisions) {
                               {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
                               {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
   for (const auto& v : base) mesh.AddVertex(Eigen::Vector3d(v[0], v[1], v[2]).normalized());
-  std::vector<Eigen::Vector3i> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                        {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                        {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  std::vector<Eigen::Vector3i> faces = {
+      {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+      {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int s = 0; s < subdivisions; ++s) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
@@ -205,10 +206,9 @@ TriMesh Tube(const std::vector<Eigen::Vector3d>& path, double radius, int sides)
   Eigen::Vector3d normal = tangent.unitOrthogonal();
   std::vector<std::vector<int>> rings(m);
   for (int i = 0; i < m; ++i) {
-    const Eigen::Vector3d t_new =
-        i == 0       ? tangent
-        : i == m - 1 ? (path[i] - path[i - 1]).normalized()
-                     : (path[i + 1] - path[i - 1]).normalized();
+    const Eigen::Vector3d t_new = i == 0       ? tangent
+                                  : i == m - 1 ? (path[i] - path[i - 1]).normalized()
+                                               : (path[i + 1] - path[i - 1]).normalized();
     const Eigen::Vector3d axis = tangent.cross(t_new);
     if (axis.norm() > 1e-12) {
       const double angle = std::atan2(axis.norm(), tangent.dot(t_new));
@@ -409,8 +409,8 @@ SynthObject MakeSynthObject(int obj_id) {
     }
     case SynthShape::kMug: {
       const double r = 36 * s, z0 = -44 * s, height = 88 * s, wall = 4 * s;
-      mesh = RevolveProfile(CupProfile(r, r, z0, height, wall, 6 * s), 40, 2,
-                            Eigen::Vector3d::Zero());
+      mesh =
+          RevolveProfile(CupProfile(r, r, z0, height, wall, 6 * s), 40, 2, Eigen::Vector3d::Zero());
       // Handle: half an ellipse in the xz plane, its ends buried in the wall.
       std::vector<Eigen::Vector3d> path;
       const int n = 20;

@@ -1,0 +1,114 @@
+#include "cli/synth_command.h"
+
+#include "cli/cli_util.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "dataset/input_error.h"
+#include "render/synth.h"
+
+namespace bopeval {
+
+SynthCommand::SynthCommand(CLI::App* app) {
+  sub_ = app->add_subcommand(
+      "synth", "Write a synthetic BOP dataset with predictions and detections (for testing)");
+  sub_->add_option("--out", args_.out,
+                   "Output folder: DIR/<dataset>/ (a --datasets-path), DIR/results/, "
+                   "DIR/detections/")
+      ->required();
+  sub_->add_option("--dataset", args_.dataset, "Dataset name (folder and result file name)")
+      ->capture_default_str();
+  sub_->add_option("--seed", args_.seed, "Random seed (same seed, same bytes)")
+      ->capture_default_str();
+  sub_->add_option("--scenes", args_.scenes, "Test scenes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 999999));
+  sub_->add_option("--images", args_.images, "Images per scene")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 999999));
+  sub_->add_option("--objects", args_.objects,
+                   "Objects (1 cup, 2 box, 3 bracket, 4 stone, 5 mug, 6 cylinder, 7+ repeat "
+                   "the kinds at other sizes)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 999));
+  sub_->add_option("--threads", args_.threads, "Worker threads (0 = all cores)")
+      ->capture_default_str();
+  sub_->add_flag("--quiet,-q", args_.quiet, "No progress lines on stderr");
+}
+
+std::string RunSynth(const SynthCommandArgs& a) {
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+  auto stage = [&](const char* what, Clock::time_point t0) {
+    if (!a.quiet) {
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::fprintf(stderr, "bopeval synth: %s (%.2f s)\n", what, s);
+    }
+  };
+  const fs::path out(a.out);
+  SynthOptions so;
+  so.seed = a.seed;
+  so.num_scenes = a.scenes;
+  so.images_per_scene = a.images;
+  so.num_objects = a.objects;
+  auto t0 = Clock::now();
+  const SynthDatasetInfo info = WriteSynthDataset(out, a.dataset, so);
+  stage("dataset", t0);
+
+  SynthPredictionOptions po;
+  po.seed = a.seed;
+  po.split = so.split;
+  t0 = Clock::now();
+  const SynthPredictionFiles pred = WriteSynthPredictions(out, a.dataset, out / "results", po);
+  stage("predictions", t0);
+
+  SynthDetectionOptions dopt;
+  dopt.seed = a.seed;
+  dopt.split = so.split;
+  t0 = Clock::now();
+  const SynthDetectionFile det = WriteSynthDetections(out, a.dataset, out / "detections", dopt);
+  stage("detections", t0);
+
+  std::string kinds;
+  for (const auto& [kind, n] : pred.kind_counts) kinds += fmt::format(" {} {},", kind, n);
+  if (!kinds.empty()) kinds.pop_back();
+  std::string text;
+  text += fmt::format(
+      "dataset      {} ({} objects, {} scenes, {} images, {} instances, {} targets "
+      "with {} instances, {}x{})\n",
+      info.dataset_dir.string(), info.obj_ids.size(), info.scene_ids.size(), info.num_images,
+      info.num_instances, info.num_targets, info.num_target_instances, info.width, info.height);
+  text += fmt::format("predictions  {} ({} rows, {} misses;{})\n", pred.csv.string(), pred.num_rows,
+                      pred.num_misses, kinds);
+  text += fmt::format("labels       {}\n", pred.labels.string());
+  text += fmt::format("detections   {} ({} detections, {} false)\n", det.path.string(),
+                      det.num_detections, det.num_false);
+  text += fmt::format(
+      "evaluate:    bopeval eval --datasets-path {} --results {}{}\n", out.string(),
+      pred.csv.string(),
+      // "synth" is in the dataset table (ids and symmetries from the files); other names
+      // are unknown datasets and need the overrides.
+      a.dataset == "synth" && info.width == 640 && info.height == 480
+          ? std::string()
+          : fmt::format(" --im-width {} --im-height {} --vsd-delta {} --sym-obj-ids {}",
+                        info.width, info.height, info.vsd_delta,
+                        fmt::join(info.symmetric_obj_ids, ",")));
+  return text;
+}
+
+int SynthCommand::Run() const {
+  const auto limit = LimitThreads(args_.threads);
+  return GuardedRun([&] {
+    std::fputs(RunSynth(args_).c_str(), stdout);
+    return 0;
+  });
+}
+
+}  // namespace bopeval

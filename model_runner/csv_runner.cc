@@ -1,0 +1,108 @@
+#include "model_runner/csv_runner.h"
+
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+
+#include "dataset/input_error.h"
+
+namespace bopeval {
+
+void CsvRunner::LoadCsv(const std::filesystem::path& csv, const RunnerConfig& config) {
+  const std::string file = csv.string();
+  const std::vector<Estimate> ests = LoadResultsCsv(csv);
+  CheckTimings(ests, file);
+  std::set<std::pair<int, int>> images;
+  for (const Detection& d : config.detections) images.insert({d.scene_id, d.im_id});
+  rows_.clear();
+  dropped_rows_ = 0;
+  for (const Estimate& e : ests) {
+    if (!config.dataset_obj_ids.empty() &&
+        std::find(config.dataset_obj_ids.begin(), config.dataset_obj_ids.end(), e.obj_id) ==
+            config.dataset_obj_ids.end())
+      throw InputError(file, e.line, "obj_id",
+                       fmt::format("object {} is not in dataset {}", e.obj_id, config.dataset));
+    if (!config.detections.empty() && !images.count({e.scene_id, e.im_id})) {
+      ++dropped_rows_;
+      continue;
+    }
+    rows_[{e.scene_id, e.im_id}].push_back(e);
+  }
+}
+
+void CsvRunner::Configure(const RunnerConfig& config) {
+  if (config.model.empty())
+    throw std::invalid_argument("runner csv: --model FILE.csv (the predictions) is required");
+  LoadCsv(config.model, config);
+}
+
+ImageResult CsvRunner::Run(const ImageRequest& request) {
+  ImageResult r;
+  auto it = rows_.find({request.scene_id, request.im_id});
+  r.time_s = 0.0;  // no rows: the time is never written
+  if (it == rows_.end()) return r;
+  r.estimates = it->second;
+  r.time_s = it->second.front().time;  // < 0 (unknown) stays unknown
+  return r;
+}
+
+namespace {
+
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string Substitute(std::string cmd, const std::map<std::string, std::string>& values) {
+  for (const auto& [key, value] : values) {
+    const std::string token = "{" + key + "}";
+    for (size_t p = cmd.find(token); p != std::string::npos; p = cmd.find(token, p)) {
+      cmd.replace(p, token.size(), value);
+      p += value.size();
+    }
+  }
+  return cmd;
+}
+
+}  // namespace
+
+void CommandRunner::Configure(const RunnerConfig& config) {
+  auto it = config.options.find("command");
+  if (it == config.options.end() || it->second.empty())
+    throw std::invalid_argument(
+        "runner command: --option command='PROGRAM ARGS' is required (placeholders "
+        "{detections} {datasets_path} {dataset} {model} {out} {tta})");
+  std::filesystem::path out;
+  if (auto o = config.options.find("out"); o != config.options.end()) {
+    out = o->second;
+  } else {
+    out = std::filesystem::temp_directory_path() /
+          fmt::format("bopeval-command-{}_{}-test.csv", ::getpid(), config.dataset);
+  }
+  std::error_code ec;
+  std::filesystem::remove(out, ec);
+  const std::string cmd =
+      Substitute(it->second, {{"detections", ShellQuote(config.detections_file)},
+                              {"datasets_path", ShellQuote(config.datasets_path)},
+                              {"dataset", ShellQuote(config.dataset)},
+                              {"model", ShellQuote(config.model)},
+                              {"out", ShellQuote(out)},
+                              {"tta", config.tta ? "on" : "off"}});
+  const int status = std::system(cmd.c_str());
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw InputError(out.string(), 0, "command",
+                     fmt::format("runner command failed (status {}): {}",
+                                 status == -1 ? -1 : WEXITSTATUS(status), cmd));
+  if (!std::filesystem::exists(out))
+    throw InputError(out.string(), 0, "command",
+                     "the command exited 0 but did not write its CSV: " + cmd);
+  LoadCsv(out, config);
+  if (config.options.find("out") == config.options.end()) std::filesystem::remove(out, ec);
+}
+
+}  // namespace bopeval

@@ -1,0 +1,332 @@
+#!/usr/bin/python3
+"""Export MRC-Net to ONNX for bopeval's `mrcnet` runner (OpenCV 4.6 dnn).
+
+Official checkpoint:
+  export_mrcnet.py --checkpoint chkpt_lmo/NAME.pth --dataset lmo --out models/mrcnet_lmo \
+      [--layout split|monolithic|both] [--batch-sizes 1,4] [--objects 1,5] [--opset 11]
+  The state_dict checkpoint['network'] (or the file itself when it is a state_dict) is loaded
+  with strict=True. Writes the ONNX files and model.json (see README of model_runner).
+
+Test fixture (reduced widths, random weights, a few MB):
+  export_mrcnet.py --fixture tests/data/mrcnet_fixture
+
+Needs Debian's python3-torch (1.13) and python3-onnx (1.12). Use /usr/bin/python3.
+"""
+
+import argparse
+import json
+import math
+import os
+import struct
+import sys
+import zlib
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from mrcnet_net import (MRCNet, Widths, Flags, Stage1, Stage2, Encoder, Decoder, Heads1,  # noqa
+                        Trunk2)
+import reference as ref  # noqa
+
+STAGE1_IN = ['img4', 'fov']
+STAGE1_OUT = ['rot_logits', 'z_logits', 'xy_logits', 'mask_logits', 'feat_x4', 'feat_x8',
+              'feat_x16']
+STAGE2_IN = ['feat_x4', 'feat_x8', 'feat_x16', 'render4', 'fov2']
+STAGE2_OUT = ['rot6d_res', 'z_res', 'xy_res']
+ENC_OUT = ['enc_x4', 'enc_x8', 'enc_x16']
+DEC_OUT = ['feat_x4', 'mask_logits']
+HEADS1_OUT = ['rot_logits', 'z_logits', 'xy_logits', 'feat_x8', 'feat_x16']
+TRUNK2_IN = ['feat_x4', 'feat_x8', 'feat_x16', 'synt_x4', 'fov2']
+
+
+def export(module, inputs, names_in, names_out, path, opset):
+    Flags.onnx_safe = True
+    try:
+        with torch.no_grad():
+            torch.onnx.export(module, tuple(inputs), path, input_names=names_in,
+                              output_names=names_out, opset_version=opset,
+                              do_constant_folding=True)
+    finally:
+        Flags.onnx_safe = False
+    import onnx
+    onnx.checker.check_model(onnx.load(path))
+
+
+def shapes(wd, n):
+    b, e = wd.base, wd.emb
+    return dict(img4=(n, 4, 256, 256), fov=(n, 3), feat_x4=(n, e + 1, 64, 64),
+                feat_x8=(n, wd.down, 32, 32), feat_x16=(n, wd.down, 16, 16),
+                enc_x4=(n, 2 * b, 64, 64), enc_x8=(n, 4 * b, 32, 32),
+                enc_x16=(n, 8 * b, 16, 16))
+
+
+def rand(shape, gen):
+    return torch.rand(shape, generator=gen)
+
+
+def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extra=None,
+               layout_objects=None, layout_batches=None):
+    """Writes <out>/<layout>/... ONNX files and model.json per layout (objects per layout:
+    layout_objects[layout], default objects)."""
+    all_objects = objects
+    wd = net.widths
+    obj_list = ref.object_list(dataset)
+    gen = torch.Generator().manual_seed(0)
+    written = {}
+    for layout in layouts:
+        objects = (layout_objects or {}).get(layout, all_objects)
+        batches = (layout_batches or {}).get(layout, batch_sizes)
+        d = os.path.join(out_dir, layout) if len(layouts) > 1 else out_dir
+        os.makedirs(d, exist_ok=True)
+        for n in batches:
+            sh = shapes(wd, n)
+            img4, fov = rand(sh['img4'], gen), rand(sh['fov'], gen)
+            f4, f8, f16 = rand(sh['feat_x4'], gen), rand(sh['feat_x8'], gen), rand(
+                sh['feat_x16'], gen)
+            if layout == 'split':
+                export(Encoder(net), [img4], ['img4'], ENC_OUT,
+                       os.path.join(d, f'encoder_b{n}.onnx'), opset)
+                export(Heads1(net), [f4, fov], ['feat_x4', 'fov'], HEADS1_OUT,
+                       os.path.join(d, f'heads1_b{n}.onnx'), opset)
+                export(Trunk2(net), [f4, f8, f16, f4.clone(), fov], TRUNK2_IN, STAGE2_OUT,
+                       os.path.join(d, f'stage2_b{n}.onnx'), opset)
+            for obj in objects:
+                idx = obj_list.index(obj)
+                if layout == 'split':
+                    e4, e8, e16 = (rand(sh['enc_x4'], gen), rand(sh['enc_x8'], gen),
+                                   rand(sh['enc_x16'], gen))
+                    export(Decoder(net, idx), [e4, e8, e16], ENC_OUT, DEC_OUT,
+                           os.path.join(d, f'decoder_obj{obj:06d}_b{n}.onnx'), opset)
+                else:
+                    export(Stage1(net, idx), [img4, fov], STAGE1_IN, STAGE1_OUT,
+                           os.path.join(d, f'stage1_obj{obj:06d}_b{n}.onnx'), opset)
+                    export(Stage2(net, idx), [f4, f8, f16, img4, fov], STAGE2_IN, STAGE2_OUT,
+                           os.path.join(d, f'stage2_obj{obj:06d}_b{n}.onnx'), opset)
+        rng = ref.DEPTH_RANGES[dataset]
+        meta = dict(format='bopeval-mrcnet', version=1, dataset=dataset, layout=layout,
+                    num_rotation_bins=wd.n_rot, input_size=256, depth_bins=wd.n_depth,
+                    xy_cells=int(math.isqrt(wd.n_xy)), depth_range=list(rng),
+                    batch_sizes=list(batches), fov_mode='official',
+                    mesh_folder='models_cad' if dataset == 'tless' else 'models',
+                    objects=[dict(obj_id=o, decoder_index=obj_list.index(o)) for o in objects])
+        if extra:
+            meta.update(extra)
+        with open(os.path.join(d, 'model.json'), 'w') as f:
+            json.dump(meta, f, indent=1)
+        written[layout] = d
+    return written
+
+
+def load_checkpoint(net, path):
+    ck = torch.load(path, map_location='cpu')
+    sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
+    sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
+    net.load_state_dict(sd, strict=True)
+
+
+# ---------------------------------------------------------------- fixture
+def write_png(path, img):
+    """8-bit RGB PNG writer (no PIL / cv2 in Debian's minimal python): img HxWx3 uint8 RGB."""
+    h, w, _ = img.shape
+    # Filter type 2 (Up) on every row: small differences, compresses well.
+    prev = np.zeros_like(img[0])
+    rows = []
+    for r in range(h):
+        rows.append(b'\x02' + ((img[r].astype(np.int16) - prev) % 256).astype(np.uint8).tobytes())
+        prev = img[r].astype(np.int16)
+    raw = b''.join(rows)
+
+    def chunk(tag, data):
+        c = struct.pack('>I', len(data)) + tag + data
+        return c + struct.pack('>I', zlib.crc32(tag + data) & 0xffffffff)
+    png = b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 2, 0, 0, 0))
+    png += chunk(b'IDAT', zlib.compress(raw, 9)) + chunk(b'IEND', b'')
+    with open(path, 'wb') as f:
+        f.write(png)
+
+
+def make_mesh(scale, seed):
+    """Subdivided icosahedron, anisotropically scaled and dented (asymmetric), mm."""
+    t = (1 + 5 ** 0.5) / 2
+    V = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
+         [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    F = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
+         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    V = [np.array(v, float) / np.linalg.norm(v) for v in V]
+    mid = {}
+
+    def m(a, b):
+        key = (min(a, b), max(a, b))
+        if key not in mid:
+            p = V[a] + V[b]
+            V.append(p / np.linalg.norm(p))
+            mid[key] = len(V) - 1
+        return mid[key]
+    F2 = []
+    for a, b, c in F:
+        ab, bc, ca = m(a, b), m(b, c), m(c, a)
+        F2 += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+    V = np.array(V)
+    rs = np.random.RandomState(seed)
+    V = V * (1 + 0.15 * rs.rand(len(V), 1))
+    V = V * np.array(scale) + np.array([3.0, -2.0, 1.0])
+    return V.astype(np.float32).astype(np.float64), np.array(F2)
+
+
+def write_ply(path, V, F):
+    with open(path, 'w') as f:
+        f.write('ply\nformat ascii 1.0\n')
+        f.write(f'element vertex {len(V)}\nproperty float x\nproperty float y\nproperty float z\n')
+        f.write(f'element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n')
+        for v in V:
+            f.write('%r %r %r\n' % tuple(float(np.float32(x)) for x in v))
+        for a, b, c in F:
+            f.write(f'3 {a} {b} {c}\n')
+
+
+def bias_window(linear, centre, width, height):
+    """Adds a Gaussian bump to the output bias so that random networks predict plausible
+    bins (the argmax still depends on the input)."""
+    with torch.no_grad():
+        idx = torch.arange(linear.bias.numel(), dtype=torch.float64)
+        linear.bias += (height * torch.exp(-((idx - centre) / width) ** 2)).float()
+
+
+def bias_window_2d(linear, row, col, width, height):
+    with torch.no_grad():
+        idx = torch.arange(4096)
+        r, c = (idx // 64).double(), (idx % 64).double()
+        linear.bias += (height * torch.exp(-((r - row) ** 2 + (c - col) ** 2) / width ** 2)).float()
+
+
+def fixture(out):
+    dataset = 'lmo'
+    objects = [1, 5]
+    obj_list = ref.object_list(dataset)
+    data_root = os.path.join(out, 'datasets')
+    ds = os.path.join(data_root, dataset)
+    scene_dir = os.path.join(ds, 'test', '000002')
+    os.makedirs(os.path.join(scene_dir, 'rgb'), exist_ok=True)
+    os.makedirs(os.path.join(ds, 'models'), exist_ok=True)
+    meshes = {1: make_mesh([40, 28, 18], 1), 5: make_mesh([30, 36, 24], 5)}
+    for o, (V, F) in meshes.items():
+        write_ply(os.path.join(ds, 'models', f'obj_{o:06d}.ply'), V, F)
+    K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.57043, 242.04899], [0.0, 0.0, 1.0]])
+    with open(os.path.join(scene_dir, 'scene_camera.json'), 'w') as f:
+        json.dump({'3': {'cam_K': K.reshape(-1).tolist(), 'depth_scale': 1.0}}, f)
+    rs = np.random.RandomState(7)
+    H, W = 480, 640
+    yy, xx = np.mgrid[0:H, 0:W]
+    rgb = np.stack([127 + 100 * np.sin(xx / 23.0 + c) * np.cos(yy / 17.0 - c) for c in range(3)],
+                   -1)
+    noise = rs.randint(-24, 25, size=(H // 4, W // 4, 3)).repeat(4, 0).repeat(4, 1)
+    rgb = np.clip(np.round(rgb) + noise, 0, 255).astype(np.uint8)
+    write_png(os.path.join(scene_dir, 'rgb', '000003.png'), rgb)
+    bgr = rgb[..., ::-1].astype(np.float64)
+    dets = [dict(scene_id=2, image_id=3, category_id=1, score=0.98,
+                 bbox=[300.7, 200.2, 71.9, 52.4], segmentation={'counts': [], 'size': [H, W]},
+                 time=0.05),
+            dict(scene_id=2, image_id=3, category_id=5, score=0.75,
+                 bbox=[560.3, 410.9, 90.5, 66.0], segmentation={'counts': [], 'size': [H, W]},
+                 time=0.05)]
+    with open(os.path.join(out, 'detections.json'), 'w') as f:
+        json.dump(dets, f)
+
+    # Network: reduced widths, random weights, plausible depth/xy bins.
+    for seed in range(100):
+        torch.manual_seed(seed)
+        wd = Widths.fixture(len(obj_list), n_rot=576)
+        net = MRCNet(wd).eval()
+        with torch.no_grad():
+            for p in net.parameters():  # perturb norms away from identity
+                if p.dim() == 1 and p.numel() > 1:
+                    p.add_(0.1 * torch.randn_like(p))
+        bias_window(net.classifier.depth_clf.linear2, 300, 40, 3.0)
+        bias_window_2d(net.classifier.trans_clf.linear2, 32, 32, 6, 3.0)
+        cases, logits_all, ok = [], [], True
+        for di, det in enumerate(dets):
+            V, F = meshes[det['category_id']]
+            for tta in (True, False):
+                res, logits, _ = ref.run_detection(net, obj_list.index(det['category_id']), bgr,
+                                                   K, det, dataset, tta, mesh=(V, F))
+                for c in res['crops']:
+                    if min(c['rot_margin'], c['z_margin'], c['xy_margin']) < 2e-3:
+                        ok = False
+                maxes_r = sorted([c['rot_max'] for c in res['crops']])
+                maxes_z = sorted([c['z_max'] for c in res['crops']])
+                if tta and (maxes_r[-1] - maxes_r[-2] < 2e-3 or maxes_z[-1] - maxes_z[-2] < 2e-3):
+                    ok = False
+                if det['category_id'] == 1 and tta and any(
+                        c['render_pixels'] < 200 for c in res['crops']):
+                    ok = False
+                res.update(det_index=di, tta=tta, logits_file=f'logits_d{di}_tta{int(tta)}.bin',
+                           obj_id=det['category_id'])
+                cases.append(res)
+                logits_all.append((res['logits_file'], logits))
+        if ok:
+            break
+        print(f'seed {seed}: near-tie or empty render, retrying', file=sys.stderr)
+    print(f'fixture seed {seed}', file=sys.stderr)
+    for name, lg in logits_all:
+        lg.astype('<f4').tofile(os.path.join(out, name))
+    # Size: the split layout for both objects and batch sizes, the monolithic one for object 1
+    # and batch 4 (TTA) only.
+    written = export_all(net, dataset, objects, out, ['monolithic', 'split'], [1, 4], 11,
+                         extra=dict(fixture=True), layout_objects=dict(monolithic=[1]),
+                         layout_batches=dict(monolithic=[4]))
+    torch.save({'network': net.state_dict()}, os.path.join(out, 'fixture_checkpoint.pth'))
+    # Strict reload round trip (the same path an official checkpoint takes).
+    net2 = MRCNet(Widths.fixture(len(obj_list), n_rot=576))
+    load_checkpoint(net2, os.path.join(out, 'fixture_checkpoint.pth'))
+    os.remove(os.path.join(out, 'fixture_checkpoint.pth'))
+    expected = dict(dataset=dataset, scene_id=2, im_id=3, K=K.reshape(-1).tolist(),
+                    num_rotation_bins=576, seed=seed, cases=cases,
+                    logits_layout='float32 [crop][rot K, z 1000, xy 4096]',
+                    model_dirs={k: os.path.relpath(v, out) for k, v in written.items()})
+    with open(os.path.join(out, 'expected.json'), 'w') as f:
+        json.dump(expected, f, indent=1)
+    # Grid check values for the C++ unit tests.
+    grid = {str(n): ref.so3_grid(n)[[0, 1, 12 * n * n, 12 * n * n + 5, -1]].tolist()
+            for n in (2, 3, 4)}
+    with open(os.path.join(out, 'so3_grid_samples.json'), 'w') as f:
+        json.dump(dict(bins_note='rows = bins 0, 1, Npix, Npix+5, K-1; (w, x, y, z)', **grid), f,
+                  indent=1)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--checkpoint')
+    ap.add_argument('--dataset', choices=sorted(ref.DEPTH_RANGES))
+    ap.add_argument('--out')
+    ap.add_argument('--layout', default='split', choices=['split', 'monolithic', 'both'])
+    ap.add_argument('--batch-sizes', default='1,4')
+    ap.add_argument('--objects', default='', help='comma-separated obj_ids (default: all)')
+    ap.add_argument('--num-rotation-bins', type=int, default=4608)
+    ap.add_argument('--opset', type=int, default=11)
+    ap.add_argument('--fixture', metavar='DIR')
+    a = ap.parse_args()
+    if a.fixture:
+        os.makedirs(a.fixture, exist_ok=True)
+        fixture(a.fixture)
+        return
+    if not (a.checkpoint and a.dataset and a.out):
+        ap.error('--checkpoint, --dataset and --out are required (or --fixture DIR)')
+    obj_list = ref.object_list(a.dataset)
+    objects = [int(v) for v in a.objects.split(',') if v] or obj_list
+    for o in objects:
+        if o not in obj_list:
+            ap.error(f'object {o} is not an object of {a.dataset}: {obj_list}')
+    net = MRCNet(Widths.official(len(obj_list), a.num_rotation_bins)).eval()
+    load_checkpoint(net, a.checkpoint)
+    layouts = ['monolithic', 'split'] if a.layout == 'both' else [a.layout]
+    bs = [int(v) for v in a.batch_sizes.split(',')]
+    written = export_all(net, a.dataset, objects, a.out, layouts, bs, a.opset)
+    for k, v in written.items():
+        print(f'{k}: {v}/model.json')
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,148 @@
+// The `bop24` and `paper` subcommands (cli/paper_commands.h), parsed and run
+// in-process as cli/main.cc does.
+#include "cli/paper_commands.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "dataset/json_io.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
+const fs::path kDev = kData / "golden/dev";
+const fs::path kSlice = kData / "ycbv_slice";
+const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Parses argv like main() and runs; -1 when no paper subcommand was chosen.
+int RunCli(std::vector<std::string> argv) {
+  CLI::App app{"test"};
+  app.require_subcommand(1);
+  app.add_subcommand("other", "a subcommand of main.cc");
+  PaperCommandArgs args;
+  AddPaperCommands(app, &args);
+  std::vector<const char*> c{"bopeval"};
+  for (const std::string& s : argv) c.push_back(s.c_str());
+  try {
+    app.parse(static_cast<int>(c.size()), c.data());
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::optional<int> rc = RunPaperCommands(args);
+  return rc ? *rc : -1;
+}
+
+TEST(PaperCommands, OtherSubcommandIsNotOurs) { EXPECT_EQ(RunCli({"other"}), -1); }
+
+TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
+  const fs::path dir = TempDir("cli_bop24");
+  const std::string csv = kDev / "results/synth_icmi-test.csv";
+  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "--results", csv, "--out", dir / "eval",
+                    "--targets-filename", "test_targets_bop19.json", "-q"}),
+            0);
+  const fs::path rd = dir / "eval/synth_icmi-test";
+  ASSERT_TRUE(fs::exists(rd / "scores_bop24.json"));
+  const Json j = LoadJsonFile(rd / "scores_bop24.json");
+  for (const char* k : {"bop24_mAP", "bop24_mAP_mspd", "bop24_mAP_mssd", "bop24_mAP_mssd_mm",
+                        "bop25_mAP", "bop25_mAP_mm", "bop24_average_time_per_image"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_TRUE(fs::exists(rd / "mAP_mssd.csv"));
+  // The error tree again, with the CSV for the times: the same scores.
+  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "--result-dir", rd, "--results", csv,
+                    "--scores-dir", dir / "again", "--targets-filename", "test_targets_bop19.json",
+                    "-q"}),
+            0);
+  EXPECT_EQ(LoadJsonFile(dir / "again/scores_bop24.json"), j);
+  // Neither --results nor --result-dir.
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "-q"}), 2);
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("--results"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(PaperCommands, PaperWritesTheTable) {
+  const fs::path dir = TempDir("cli_paper");
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(
+      RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "--obj-ids",
+              "1", "--auc", "gdrnpp", "--sym-convention", "bop", "--instances", "-q"}),
+      0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("mean"), std::string::npos) << out;
+  const Json j =
+      LoadJsonFile(dir / "cnos-fastsammegapose_ycbv-test_slice/scores_paper_gdrnpp_bopsym.json");
+  EXPECT_EQ(j["objects"]["1"]["n_instances"].get<int>(), 5);
+  EXPECT_EQ(j["instances"].size(), 5u);
+  EXPECT_EQ(j["settings"]["auc"].get<std::string>(), "gdrnpp");
+  // Without --obj-ids the slice lacks the other 20 YCB-V objects' models_info.
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(
+      RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "-q"}), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("models_info.json"), std::string::npos) << err;
+  fs::remove_all(dir);
+}
+
+TEST(PaperCommands, PaperOnGolden) {
+  const fs::path dir = TempDir("cli_paper_golden");
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(
+      RunCli({"paper", "--datasets-path", kDev, "--results", kDev / "results/synth_icmi-test.csv",
+              "--out", dir, "--sym-convention", "bop", "-q"}),
+      0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("AUC ADD-S"), std::string::npos);
+  const Json j = LoadJsonFile(dir / "synth_icmi-test/scores_paper_bopsym.json");
+  EXPECT_EQ(j["all_instances"]["recall_add_s"].get<double>(), 0.6470588235294118);
+  // The papers' convention is unknown for icmi: a one-line error, exit 2.
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(RunCli({"paper", "--datasets-path", kDev, "--results",
+                    kDev / "results/synth_icmi-test.csv", "--out", dir, "-q"}),
+            2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("bopeval: error:"), std::string::npos);
+  EXPECT_NE(err.find("icmi"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(PaperCommands, BadCsvNamesFileLineField) {
+  const fs::path dir = TempDir("cli_bad");
+  const fs::path csv = dir / "bad_icmi-test.csv";
+  std::ofstream(csv) << "scene_id,im_id,obj_id,score,R,t,time\n"
+                        "1,0,5,0.9,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n"
+                        "1,0,5,abc,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n";
+  for (const char* cmd : {"bop24", "paper"}) {
+    testing::internal::CaptureStderr();
+    std::vector<std::string> argv{cmd, "--datasets-path", kDev,         "--results",
+                                  csv, "--out",           dir / "eval", "-q"};
+    if (std::string(cmd) == "bop24") {
+      argv.push_back("--targets-filename");
+      argv.push_back("test_targets_bop19.json");
+    } else {
+      argv.push_back("--sym-convention");
+      argv.push_back("bop");
+    }
+    EXPECT_EQ(RunCli(argv), 2) << cmd;
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find(csv.string() + ":3"), std::string::npos) << err;
+    EXPECT_NE(err.find("score"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir / "eval")) << "nothing is written on bad input";
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace bopeval

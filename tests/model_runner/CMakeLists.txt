@@ -1,0 +1,18 @@
+# Plugins for the plugin-loading test (header-only API: they link nothing of bopeval).
+add_library(bopeval_test_runner_plugin MODULE test_plugin.cc)
+target_include_directories(bopeval_test_runner_plugin PRIVATE ${BOPEVAL_ROOT})
+target_link_libraries(bopeval_test_runner_plugin PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+add_library(bopeval_test_not_a_plugin MODULE test_not_a_plugin.cc)
+
+bopeval_add_test(model_runner_test
+  SOURCES geometry_test.cc mrcnet_fixture_test.cc runner_test.cc
+  LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
+target_compile_definitions(model_runner_test PRIVATE
+  BOPEVAL_TEST_PLUGIN="$<TARGET_FILE:bopeval_test_runner_plugin>"
+  BOPEVAL_TEST_NOT_A_PLUGIN="$<TARGET_FILE:bopeval_test_not_a_plugin>")
+add_dependencies(model_runner_test bopeval_test_runner_plugin bopeval_test_not_a_plugin)
+
+# The `bopeval run` glue, on a CLI11 app of its own (cli/main.cc is not needed).
+bopeval_add_test(run_command_test
+  SOURCES run_command_test.cc
+  LIBS bopeval_cli bopeval_model_runner bopeval_eval bopeval_dataset CLI11::CLI11 fmt::fmt TBB::tbb)

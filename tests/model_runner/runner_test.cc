@@ -1,0 +1,279 @@
+// Runner API: detections reader, registry, plugin loading, the csv and command runners and the
+// driver (on the MRC-Net fixture's tiny LM-O dataset).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+#include "model_runner/csv_runner.h"
+#include "model_runner/detections.h"
+#include "model_runner/driver.h"
+#include "model_runner/registry.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
+const fs::path kLmoDetections =
+    "/work/shared/real_data/lmo/detections_bop22_default/"
+    "cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json";
+
+fs::path Temp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("bopeval_runner_test_" + name);
+  WriteFileAtomic(p, text);
+  return p;
+}
+
+template <typename F>
+InputError ExpectInputError(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError";
+  return InputError("", 0, "", "");
+}
+
+TEST(Detections, ReadsFixture) {
+  const auto d = LoadDetections(kFixture / "detections.json");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0].scene_id, 2);
+  EXPECT_EQ(d[0].im_id, 3);
+  EXPECT_EQ(d[0].obj_id, 1);
+  EXPECT_DOUBLE_EQ(d[0].score, 0.98);
+  EXPECT_DOUBLE_EQ(d[0].bbox[2], 71.9);
+  EXPECT_DOUBLE_EQ(d[0].time, 0.05);
+  EXPECT_EQ(d[1].index, 1);
+}
+
+TEST(Detections, ReadsRealLmoFile) {
+  if (!fs::exists(kLmoDetections)) GTEST_SKIP() << "no shared LM-O detections";
+  const auto d = LoadDetections(kLmoDetections);
+  ASSERT_GT(d.size(), 100u);
+  EXPECT_EQ(d[0].scene_id, 2);
+  EXPECT_EQ(d[0].im_id, 217);
+  EXPECT_EQ(d[0].obj_id, 12);
+  EXPECT_NEAR(d[0].bbox[0], 180.11715698242188, 1e-12);
+  // CosyPose's LM-O detector reports all 15 LM objects.
+  const InputError e = ExpectInputError([&] {
+    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, kLmoDetections.string());
+  });
+  EXPECT_EQ(e.field(), "[1].category_id");
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kLmoDetections;
+  o.skip_other_objects = true;
+  int skipped = 0;
+  const RunnerConfig c = MakeRunnerConfig(o, &skipped);
+  EXPECT_EQ(skipped, 1751);
+  EXPECT_EQ(c.detections.size(), 2821u);
+  EXPECT_EQ(c.detections[0].index, 0);  // positions in the file are kept
+  o.skip_other_objects = false;
+  EXPECT_EQ(ExpectInputError([&] { MakeRunnerConfig(o); }).field(), "[1].category_id");
+  const auto groups = GroupDetectionsByImage(d);
+  EXPECT_LT(groups.begin()->first, std::next(groups.begin())->first);
+}
+
+TEST(Detections, ErrorsNameFileAndField) {
+  const fs::path p = Temp("bad_det.json",
+                          R"([{"scene_id": 2, "image_id": 3, "category_id": 1, "score": 0.5,
+                               "bbox": [1, 2, 3, 4]},
+                              {"scene_id": 2, "image_id": 3, "category_id": 1, "score": 0.5,
+                               "bbox": [1, 2, 3]}])");
+  InputError e = ExpectInputError([&] { LoadDetections(p); });
+  EXPECT_EQ(e.file(), p.string());
+  EXPECT_EQ(e.field(), "[1].bbox");
+  const fs::path q =
+      Temp("bad_det2.json",
+           R"([{"scene_id": 2, "category_id": 1, "score": 0.5, "bbox": [1, 2, 3, 4]}])");
+  e = ExpectInputError([&] { LoadDetections(q); });
+  EXPECT_EQ(e.field(), "[0].image_id");
+  const fs::path r = Temp("bad_det3.json", R"([{"scene_id": 2, "image_id": 3, "category_id": 1,
+                           "score": "high", "bbox": [1, 2, 3, 4]}])");
+  EXPECT_EQ(ExpectInputError([&] { LoadDetections(r); }).field(), "[0].score");
+  EXPECT_EQ(ExpectInputError([&] { LoadDetections("/nonexistent/det.json"); }).file(),
+            "/nonexistent/det.json");
+}
+
+TEST(Detections, UnknownObject) {
+  auto d = LoadDetections(kFixture / "detections.json");
+  d[1].obj_id = 2;  // LM has 2, LM-O does not
+  const InputError e = ExpectInputError([&] {
+    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, "det.json", "LM-O objects");
+  });
+  EXPECT_EQ(e.field(), "[1].category_id");
+  EXPECT_NE(std::string(e.what()).find("object 2"), std::string::npos);
+}
+
+TEST(Registry, BuiltinsAndUnknownName) {
+  RunnerRegistry reg;
+  RegisterBuiltinRunners(&reg);
+  EXPECT_TRUE(reg.Has("csv"));
+  EXPECT_TRUE(reg.Has("command"));
+  EXPECT_TRUE(reg.Has("mrcnet"));
+  EXPECT_NE(reg.Create("csv"), nullptr);
+  try {
+    reg.Create("nope");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mrcnet"), std::string::npos);
+  }
+}
+
+TEST(Registry, LoadsPlugin) {
+  RunnerRegistry reg;
+  LoadRunnerPlugin(BOPEVAL_TEST_PLUGIN, &reg);
+  ASSERT_TRUE(reg.Has("constant"));
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.quiet = true;
+  o.tta = false;
+  auto runner = reg.Create("constant");
+  const RunSummary s = RunPoseRunner(runner.get(), o);
+  ASSERT_EQ(s.estimates.size(), 2u);
+  EXPECT_EQ(s.estimates[0].scene_id, 2);
+  EXPECT_EQ(s.estimates[0].im_id, 3);
+  EXPECT_DOUBLE_EQ(s.estimates[1].t.z(), 500.0);
+  EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.25);
+  EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);
+}
+
+TEST(Registry, PluginErrors) {
+  RunnerRegistry reg;
+  InputError e = ExpectInputError([&] { LoadRunnerPlugin("/nonexistent/libx.so", &reg); });
+  EXPECT_EQ(e.file(), "/nonexistent/libx.so");
+  e = ExpectInputError([&] { LoadRunnerPlugin(BOPEVAL_TEST_NOT_A_PLUGIN, &reg); });
+  EXPECT_EQ(e.file(), BOPEVAL_TEST_NOT_A_PLUGIN);
+  EXPECT_NE(std::string(e.what()).find("not a bopeval runner plugin"), std::string::npos);
+}
+
+const char* kCsv =
+    "scene_id,im_id,obj_id,score,R,t,time\n"
+    "2,3,1,0.9,1 0 0 0 1 0 0 0 1,10 20 800,0.5\n"
+    "2,3,5,0.8,1 0 0 0 1 0 0 0 1,-10 20 900,0.5\n"
+    "2,7,5,0.8,1 0 0 0 1 0 0 0 1,-10 20 900,0.2\n";
+
+TEST(CsvRunner, PassesThroughRowsOfDetectedImages) {
+  const fs::path csv = Temp("pred_lmo-test.csv", kCsv);
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.model = csv;
+  o.quiet = true;
+  CsvRunner runner;
+  const RunSummary s = RunPoseRunner(&runner, o);
+  ASSERT_EQ(s.estimates.size(), 2u);  // image 7 has no detections
+  EXPECT_EQ(runner.dropped_rows(), 1);
+  EXPECT_DOUBLE_EQ(s.estimates[0].t.z(), 800.0);
+  EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.5);
+  const std::vector<Estimate> back = ParseResultsCsv(ResultsCsvText(s.estimates), "x.csv");
+  EXPECT_EQ(back.size(), 2u);
+}
+
+TEST(CsvRunner, RejectsBadCsv) {
+  const fs::path csv = Temp("bad_lmo-test.csv",
+                            "scene_id,im_id,obj_id,score,R,t,time\n2,3,2,0.9,1 0 0 0 1 0 0 0 "
+                            "1,10 20 800,0.5\n");
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.model = csv;
+  o.quiet = true;
+  CsvRunner runner;
+  const InputError e = ExpectInputError([&] { RunPoseRunner(&runner, o); });
+  EXPECT_EQ(e.file(), csv.string());
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.field(), "obj_id");
+}
+
+TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
+  const fs::path csv = Temp("cmd_src.csv", kCsv);
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.quiet = true;
+  o.options["command"] = "test -f {detections} && cp " + csv.string() + " {out}";
+  CommandRunner runner;
+  const RunSummary s = RunPoseRunner(&runner, o);
+  EXPECT_EQ(s.estimates.size(), 2u);
+
+  // Exit status != 0.
+  o.options["command"] = "exit 3";
+  CommandRunner r2;
+  InputError e = ExpectInputError([&] { RunPoseRunner(&r2, o); });
+  EXPECT_NE(std::string(e.what()).find("status 3"), std::string::npos) << e.what();
+  // Writes an invalid CSV: R is not a rotation.
+  o.options["command"] =
+      "printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 1,1 2 3,0.1\\n' "
+      "> {out}";
+  o.options["out"] = (fs::temp_directory_path() / "bopeval_cmd_out.csv").string();
+  CommandRunner r3;
+  e = ExpectInputError([&] { RunPoseRunner(&r3, o); });
+  EXPECT_EQ(e.file(), o.options["out"]);
+  EXPECT_EQ(e.line(), 2);
+  // Writes nothing.
+  o.options["command"] = "true";
+  CommandRunner r4;
+  e = ExpectInputError([&] { RunPoseRunner(&r4, o); });
+  EXPECT_NE(std::string(e.what()).find("did not write"), std::string::npos) << e.what();
+}
+
+TEST(Driver, MrcNetEndToEnd) {
+  RunnerRegistry reg;
+  RegisterBuiltinRunners(&reg);
+  auto runner = reg.Create("mrcnet");
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.model = kFixture / "split";
+  o.tta = true;
+  o.quiet = true;
+  const RunSummary s = RunPoseRunner(runner.get(), o);
+  ASSERT_EQ(s.estimates.size(), 2u);
+  const Json expected = LoadJsonFile(kFixture / "expected.json");
+  for (const Json& c : expected["cases"]) {
+    if (!c["tta"].get<bool>()) continue;
+    const Estimate& e = s.estimates[c["det_index"].get<int>()];
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 1e-4);
+  }
+  EXPECT_GT(s.estimates[0].time, 0.0);
+  EXPECT_EQ(s.estimates[0].time, s.estimates[1].time);  // one per-image time
+  EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);
+  // The CSV it writes passes bop_toolkit's timing check.
+  const auto back = ParseResultsCsv(ResultsCsvText(s.estimates), "mrcnet_lmo-test.csv");
+  EXPECT_TRUE(CheckTimings(back, "mrcnet_lmo-test.csv").available);
+}
+
+TEST(Driver, UnknownObjectAndMissingCamera) {
+  const fs::path det = Temp("det_obj2.json", R"([{"scene_id": 2, "image_id": 3,
+      "category_id": 2, "score": 0.5, "bbox": [1, 2, 30, 40]}])");
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = det;
+  o.quiet = true;
+  CsvRunner runner;
+  InputError e = ExpectInputError([&] { RunPoseRunner(&runner, o); });
+  EXPECT_EQ(e.file(), det.string());
+  EXPECT_EQ(e.field(), "[0].category_id");
+  const fs::path det2 = Temp("det_im9.json", R"([{"scene_id": 2, "image_id": 9,
+      "category_id": 1, "score": 0.5, "bbox": [1, 2, 30, 40]}])");
+  o.detections = det2;
+  o.model = Temp("empty_lmo-test.csv", "scene_id,im_id,obj_id,score,R,t,time\n");
+  e = ExpectInputError([&] { RunPoseRunner(&runner, o); });
+  EXPECT_NE(e.file().find("scene_camera.json"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bopeval
