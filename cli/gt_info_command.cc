@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -30,6 +31,7 @@ struct GtInfoCommand {
   bool in_place = false, no_masks = false, quiet = false;
   int threads = 0;
   std::optional<int> im_width, im_height;
+  std::string model_type;
 };
 
 std::shared_ptr<GtInfoCommand> AddGtInfoCommand(CLI::App& app) {
@@ -50,6 +52,9 @@ std::shared_ptr<GtInfoCommand> AddGtInfoCommand(CLI::App& app) {
   c->app->add_flag("--in-place", c->in_place, "Write into the dataset's scene folders")
       ->excludes(out);
   c->app->add_flag("--no-masks", c->no_masks, "Only scene_gt_info.json, no mask PNGs");
+  c->app->add_option("--model-type", c->model_type,
+                     "Meshes to render: models_<TYPE>/ (e.g. eval); default models/ "
+                     "(models_cad/ for T-LESS), as calc_gt_info.py");
   c->app->add_option("--im-width", c->im_width, "Image width (datasets outside the table)");
   c->app->add_option("--im-height", c->im_height, "Image height (datasets outside the table)");
   c->app->add_option("--threads", c->threads, "Worker threads (0 = all cores)");
@@ -96,7 +101,12 @@ int RunGtInfoCommand(const GtInfoCommand& c) {
       loaded.push_back(std::move(sc));
     }
     Renderer renderer;
-    for (int id : obj_ids) renderer.AddModel(LoadPlyModel(paths.Model(id), id));
+    std::string model_type = c.model_type;
+    if (model_type.empty() && params.name == "tless") model_type = "cad";
+    const std::filesystem::path models_dir =
+        paths.DatasetDir() / (model_type.empty() ? "models" : "models_" + model_type);
+    for (int id : obj_ids)
+      renderer.AddModel(LoadPlyModel(models_dir / fmt::format("obj_{:06d}.ply", id), id));
     GtInfoOptions opt;
     opt.delta = c.delta;
     opt.compute_masks = !c.no_masks;
@@ -107,6 +117,21 @@ int RunGtInfoCommand(const GtInfoCommand& c) {
     auto scene_dir = [&](int s) {
       return c.in_place ? paths.SceneDir(s) : out_root / fmt::format("{:06d}", s);
     };
+    // Everything is written to a staging folder first and moved into place
+    // only when every scene succeeded: a failure leaves no partial output.
+    const std::filesystem::path staging =
+        (c.in_place ? paths.SplitDir() : out_root.parent_path()) /
+        fmt::format(".bopeval_gt_info_staging_{}", static_cast<long>(::getpid()));
+    std::filesystem::remove_all(staging);
+    auto staged = [&](int s) { return staging / fmt::format("{:06d}", s); };
+    std::vector<std::pair<std::filesystem::path, std::filesystem::path>> moves;
+    struct StagingGuard {
+      std::filesystem::path dir;
+      ~StagingGuard() {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      }
+    } guard{staging};
     long total = 0;
     for (const Scene& sc : loaded) total += static_cast<long>(sc.gt.size());
     Progress progress("gt-info images", total, c.quiet);
@@ -127,18 +152,24 @@ int RunGtInfoCommand(const GtInfoCommand& c) {
         for (size_t g = 0; g < infos[i].size(); ++g) {
           info[ims[i]].push_back(infos[i][g].info);
           if (!c.no_masks) {
-            const auto dir = scene_dir(sc.id);
-            SaveMaskPng(dir / "mask" / fmt::format("{:06d}_{:06d}.png", ims[i], g),
-                        infos[i][g].mask);
-            SaveMaskPng(dir / "mask_visib" / fmt::format("{:06d}_{:06d}.png", ims[i], g),
-                        infos[i][g].mask_visib);
+            const std::string name = fmt::format("{:06d}_{:06d}.png", ims[i], g);
+            SaveMaskPng(staged(sc.id) / "mask" / name, infos[i][g].mask);
+            SaveMaskPng(staged(sc.id) / "mask_visib" / name, infos[i][g].mask_visib);
+            for (const char* kind : {"mask", "mask_visib"})
+              moves.emplace_back(staged(sc.id) / kind / name, scene_dir(sc.id) / kind / name);
           }
         }
         if (infos[i].empty()) info[ims[i]] = {};
       }
-      WriteFileAtomic(scene_dir(sc.id) / "scene_gt_info.json", SceneGtInfoJsonText(info));
+      WriteFileAtomic(staged(sc.id) / "scene_gt_info.json", SceneGtInfoJsonText(info));
+      moves.emplace_back(staged(sc.id) / "scene_gt_info.json",
+                         scene_dir(sc.id) / "scene_gt_info.json");
     }
     progress.Finish();
+    for (const auto& [from, to] : moves) {
+      std::filesystem::create_directories(to.parent_path());
+      std::filesystem::rename(from, to);
+    }
     std::printf("%s\n", (c.in_place ? paths.SplitDir() : out_root).c_str());
     return 0;
   });

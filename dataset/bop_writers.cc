@@ -254,10 +254,10 @@ Mask CocoRleToMask(const CocoRle& rle) {
   return m;
 }
 
-std::string DetectionsJsonText(const std::vector<Detection>& detections) {
+std::string DetectionsJsonText(const std::vector<DetectionRecord>& detections) {
   std::string out = "[";
   for (size_t i = 0; i < detections.size(); ++i) {
-    const Detection& d = detections[i];
+    const DetectionRecord& d = detections[i];
     if (i) out += ", ";
     out += fmt::format("{{\"scene_id\": {}, \"image_id\": {}, \"category_id\": {}, \"score\": {}, ",
                        d.scene_id, d.image_id, d.category_id, PyFloatRepr(d.score));

@@ -80,7 +80,7 @@ Mask CocoRleToMask(const CocoRle& rle);
 
 // One entry of a BOP'22 default-detections file (e.g. detections_bop22_default/
 // cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json).
-struct Detection {
+struct DetectionRecord {
   int scene_id = 0;
   int image_id = 0;
   int category_id = 0;  // obj_id
@@ -91,7 +91,7 @@ struct Detection {
 };
 // As the real files: one line (json.dumps, no trailing newline), keys in the order scene_id,
 // image_id, category_id, score, bbox, segmentation {"counts", "size": [h, w]}, time.
-std::string DetectionsJsonText(const std::vector<Detection>& detections);
+std::string DetectionsJsonText(const std::vector<DetectionRecord>& detections);
 
 // Shortest decimal in fixed notation that reads back to v ("43.0676123", "2", "-0.5").
 std::string ShortestFixed(double v);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 #include "dataset/image.h"
@@ -114,6 +115,14 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
                        data.params.im_width, data.params.im_height);
   });
 
+  // ADI: one k-d tree per object, in model coordinates.
+  std::map<int, std::unique_ptr<ModelNnIndex>> nn_index;
+  if (type == ErrorType::kAdi || type == ErrorType::kAd) {
+    for (const Job& j : jobs)
+      if (!nn_index.count(j.obj_id))
+        nn_index[j.obj_id] = std::make_unique<ModelNnIndex>(data.models.at(j.obj_id).vertices);
+  }
+
   std::vector<ErrorRecord> records(jobs.size());
   Progress progress(fmt::format("errors {}", ErrorTypeName(type)), static_cast<long>(jobs.size()),
                     opt.quiet);
@@ -170,7 +179,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
           if (CentersFarApart(est.t, t_g, info.diameter)) {
             ge.values = {inf};
           } else {
-            ge.values = {sym ? Adi(est.R, est.t, R_g, t_g, pts())
+            ge.values = {sym ? Adi(est.R, est.t, R_g, t_g, pts(), *nn_index.at(j.obj_id))
                              : Add(est.R, est.t, R_g, t_g, pts())};
           }
           break;

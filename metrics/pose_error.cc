@@ -133,6 +133,21 @@ double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::
   return NumpyMean(d);
 }
 
+double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+           const Eigen::Vector3d& t_g, const Points3& pts, const ModelNnIndex& index) {
+  const double orth = (R_e.transpose() * R_e - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(orth <= 1e-9)) return Adi(R_e, t_e, R_g, t_g, pts);
+  const Points3 pe = TransformPoints(R_e, t_e, pts);
+  const Points3 pg = TransformPoints(R_g, t_g, pts);
+  const Eigen::Matrix3d Rt = R_e.transpose();
+  std::vector<double> d(pts.cols());
+  for (Eigen::Index i = 0; i < pg.cols(); ++i) {
+    const Eigen::Index nn = index.Nearest(Rt * (pg.col(i) - t_e));
+    d[i] = (pg.col(i) - pe.col(nn)).norm();
+  }
+  return NumpyMean(d);
+}
+
 double Re(const Eigen::Matrix3d& R_e, const Eigen::Matrix3d& R_g) {
   const double c = 0.5 * ((R_e * R_g.inverse()).trace() - 1.0);
   return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;

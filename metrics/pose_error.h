@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "metrics/nn_index.h"
 #include "symmetry/symmetry.h"
 
 namespace bopeval {
@@ -30,6 +31,14 @@ double Add(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::
 // est-posed vertex (exact nearest neighbour, k-d tree), mm.
 double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
            const Eigen::Vector3d& t_g, const Points3& pts);
+
+// ADI with a k-d tree built once over the model's vertices: the GT-posed
+// vertices are mapped into the estimate's model frame, R_e^T (x - t_e), where
+// the nearest vertex is the same as in the camera frame when R_e is a
+// rotation. Falls back to the per-call tree above when R_e deviates from
+// orthonormal by more than 1e-9 (distances are not preserved then).
+double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
+           const Eigen::Vector3d& t_g, const Points3& pts, const ModelNnIndex& index);
 
 // Rotation error in degrees, acos(clamp((trace(R_e R_g^-1) - 1) / 2)).
 double Re(const Eigen::Matrix3d& R_e, const Eigen::Matrix3d& R_g);

@@ -344,13 +344,13 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
   const std::vector<ImageGt> images = LoadTargetImages(dataset_dir, opt.split);
 
   SynthDetectionFile out;
-  std::vector<Detection> all;
+  std::vector<DetectionRecord> all;
   for (const ImageGt& im : images) {
     SynthRng rng(StreamSeed(opt.seed, kDetectionStream, static_cast<std::uint64_t>(im.scene_id),
                             static_cast<std::uint64_t>(im.im_id)));
     const auto [W, H] = ImageSize(dataset_dir, im.K);
     const double time = rng.Uniform(0.03, 0.09);
-    std::vector<Detection> dets;
+    std::vector<DetectionRecord> dets;
     for (size_t k = 0; k < im.gts.size(); ++k) {
       const GtInfo& gi = im.infos[k];
       if (gi.px_count_visib <= 0 || gi.bbox_visib[2] < 0) continue;
@@ -365,7 +365,7 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
       y0 = std::clamp(y0, 0.0, H - 1.0);
       x1 = std::clamp(x1, x0 + 1.0, static_cast<double>(W));
       y1 = std::clamp(y1, y0 + 1.0, static_cast<double>(H));
-      Detection d;
+      DetectionRecord d;
       d.scene_id = im.scene_id;
       d.image_id = im.im_id;
       d.category_id = im.gts[k].obj_id;
@@ -381,7 +381,7 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
       dets.push_back(std::move(d));
     }
     if (rng.Bernoulli(opt.false_per_image)) {
-      Detection d;
+      DetectionRecord d;
       d.scene_id = im.scene_id;
       d.image_id = im.im_id;
       d.category_id = obj_ids[rng.UniformInt(0, static_cast<int>(obj_ids.size()) - 1)];
@@ -410,9 +410,10 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
       dets.push_back(std::move(d));
       ++out.num_false;
     }
-    std::stable_sort(dets.begin(), dets.end(),
-                     [](const Detection& a, const Detection& b) { return a.score > b.score; });
-    for (Detection& d : dets) all.push_back(std::move(d));
+    std::stable_sort(
+        dets.begin(), dets.end(),
+        [](const DetectionRecord& a, const DetectionRecord& b) { return a.score > b.score; });
+    for (DetectionRecord& d : dets) all.push_back(std::move(d));
   }
   out.path = out_dir / (opt.method + "_" + dataset_name + "-" + opt.split + ".json");
   out.num_detections = static_cast<int>(all.size());

@@ -195,6 +195,22 @@ TEST(Cli, ScoresOnBopToolkitTree) {
   EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
 }
 
+TEST(Cli, GtInfoLeavesNothingOnBadInput) {
+  const fs::path ds = CopyDataset("gtinfo_bad");
+  std::ofstream(ds / "icmi/test/000003/depth/000002.png") << "not a png";
+  const fs::path out = ds / "gt_out";
+  const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + ds.string() +
+                                 " --dataset icmi --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("000003/depth/000002.png"), std::string::npos) << r.err;
+  // Scenes 1 and 2 were computed before the failure, but nothing was moved into place.
+  EXPECT_FALSE(fs::exists(out / "icmi/test/000001/scene_gt_info.json"));
+  size_t files = 0;
+  if (fs::exists(out))
+    for (const auto& e : fs::recursive_directory_iterator(out)) files += e.is_regular_file();
+  EXPECT_EQ(files, 0u);
+}
+
 TEST(Cli, GtInfoMatchesBopToolkitScripts) {
   const fs::path d = Fresh("gtinfo");
   const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kDev.string() +

@@ -64,3 +64,30 @@ TEST(PoseError, ReUsesInverseAndClamps) {
 
 }  // namespace
 }  // namespace bopeval
+
+namespace bopeval {
+namespace {
+
+TEST(PoseError, AdiWithModelIndexEqualsPerCallTree) {
+  // A lumpy point set and a few poses; the model-frame index must give the same ADI.
+  Points3 pts(3, 300);
+  for (int i = 0; i < 300; ++i)
+    pts.col(i) = Eigen::Vector3d(std::sin(i * 0.7) * 40, std::cos(i * 1.3) * 25, (i % 17) * 3.0);
+  const ModelNnIndex index(pts);
+  const Eigen::Vector3d t_g(5, -3, 600);
+  const Eigen::Matrix3d R_g =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Matrix3d R_e =
+        Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(3, -1, 2).normalized()).toRotationMatrix() * R_g;
+    const Eigen::Vector3d t_e = t_g + Eigen::Vector3d(k, -2.0 * k, 0.5 * k);
+    EXPECT_NEAR(Adi(R_e, t_e, R_g, t_g, pts, index), Adi(R_e, t_e, R_g, t_g, pts), 1e-12) << k;
+  }
+  // A non-orthonormal R falls back to the exact per-call search.
+  Eigen::Matrix3d R_bad = R_g;
+  R_bad(0, 0) *= 1.01;
+  EXPECT_EQ(Adi(R_bad, t_g, R_g, t_g, pts, index), Adi(R_bad, t_g, R_g, t_g, pts));
+}
+
+}  // namespace
+}  // namespace bopeval

@@ -467,7 +467,7 @@ TEST(BopWriters, CocoRleIsColumnMajorAndRoundTrips) {
   Mask empty = m;
   empty.data.assign(6, 0);
   EXPECT_EQ(MaskToCocoRle(empty).counts, (std::vector<long>{6}));
-  Detection d;
+  DetectionRecord d;
   d.scene_id = 2;
   d.image_id = 217;
   d.category_id = 12;

@@ -1,0 +1,50 @@
+#include "metrics/nn_index.h"
+
+#include <nanoflann.hpp>
+
+namespace bopeval {
+namespace {
+
+struct Cloud {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> pts;
+  size_t kdtree_get_point_count() const { return static_cast<size_t>(pts.cols()); }
+  double kdtree_get_pt(size_t i, size_t d) const {
+    return pts(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i));
+  }
+  template <class BBox>
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
+};
+
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
+
+}  // namespace
+
+struct ModelNnIndex::Impl {
+  Cloud cloud;
+  std::unique_ptr<Tree> tree;
+};
+
+ModelNnIndex::ModelNnIndex(const Eigen::Matrix<double, 3, Eigen::Dynamic>& vertices)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->cloud.pts = vertices;
+  impl_->tree =
+      std::make_unique<Tree>(3, impl_->cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  impl_->tree->buildIndex();
+}
+
+ModelNnIndex::~ModelNnIndex() = default;
+
+Eigen::Index ModelNnIndex::Nearest(const Eigen::Vector3d& q) const {
+  size_t idx = 0;
+  double dist_sq = 0;
+  nanoflann::KNNResultSet<double> rs(1);
+  rs.init(&idx, &dist_sq);
+  const double qq[3] = {q.x(), q.y(), q.z()};
+  impl_->tree->findNeighbors(rs, qq, nanoflann::SearchParams(10));
+  return static_cast<Eigen::Index>(idx);
+}
+
+}  // namespace bopeval
