@@ -1,7 +1,5 @@
 #include "cli/paper_commands.h"
 
-#include "cli/cli_util.h"
-
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 
@@ -10,6 +8,7 @@
 #include <functional>
 #include <memory>
 
+#include "cli/cli_util.h"
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/bop24.h"
@@ -155,10 +154,10 @@ void AddPaperCommands(CLI::App& app, PaperCommandArgs* a) {
       ->capture_default_str();
   a->paper
       ->add_option("--sym-convention", a->paper_sym_convention,
-                   "Symmetric objects of ADD(-S): paper (YCB-V 13,16,19,20,21; LM-O 10,11) or "
-                   "bop (bop_toolkit's list)")
+                   "Symmetric objects of ADD(-S): paper (YCB-V 13,16,19,20,21; LM-O 10,11), "
+                   "bop (bop_toolkit's list) or auto (paper where known, else bop)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"paper", "bop"}));
+      ->check(CLI::IsMember({"auto", "paper", "bop"}));
   a->paper->add_option("--sym-obj-ids", a->paper_common.sym_obj_ids,
                        "Comma-separated symmetric object ids (replaces the convention's list)");
   a->paper

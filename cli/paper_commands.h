@@ -49,7 +49,7 @@ struct PaperCommandArgs {
   PaperCommonArgs paper_common;
   std::vector<std::string> paper_results;
   std::string paper_targets = "test_targets_bop19.json";
-  std::string paper_sym_convention = "paper";
+  std::string paper_sym_convention = "auto";
   std::string paper_auc = "vocap";
   bool paper_instances = false;
 };

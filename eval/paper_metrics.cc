@@ -197,14 +197,16 @@ double& AucOf(PaperScores& s, int m) {
 }  // namespace
 
 std::string SymConventionName(SymConvention c) {
-  return c == SymConvention::kPaper ? "paper" : "bop";
+  return c == SymConvention::kAuto ? "auto" : c == SymConvention::kPaper ? "paper" : "bop";
 }
 std::string AucVariantName(AucVariant v) { return v == AucVariant::kVocap ? "vocap" : "gdrnpp"; }
 
 SymConvention ParseSymConvention(const std::string& s) {
+  if (s == "auto") return SymConvention::kAuto;
   if (s == "paper") return SymConvention::kPaper;
   if (s == "bop") return SymConvention::kBop;
-  throw std::invalid_argument(fmt::format("unknown symmetry convention '{}' (paper, bop)", s));
+  throw std::invalid_argument(
+      fmt::format("unknown symmetry convention '{}' (auto, paper, bop)", s));
 }
 
 AucVariant ParseAucVariant(const std::string& s) {
@@ -261,6 +263,7 @@ std::vector<int> ResolveSymmetricObjIds(const DatasetParams& params, const Paper
   if (opt.symmetric_obj_ids) return *opt.symmetric_obj_ids;
   if (opt.sym_convention == SymConvention::kBop) return params.symmetric_obj_ids;
   auto p = PaperSymmetricObjIds(params.name);
+  if (!p && opt.sym_convention == SymConvention::kAuto) return params.symmetric_obj_ids;
   if (!p)
     throw std::invalid_argument(fmt::format(
         "no papers' symmetric-object convention is known for dataset '{}' (known: ycbv, lm, "

@@ -59,10 +59,11 @@
 
 namespace bopeval {
 
-enum class SymConvention { kPaper, kBop };
+// kAuto: the papers' list where one is known (ycbv, lm, lmo), bop_toolkit's otherwise.
+enum class SymConvention { kAuto, kPaper, kBop };
 enum class AucVariant { kVocap, kGdrnpp };
 
-std::string SymConventionName(SymConvention c);  // "paper", "bop"
+std::string SymConventionName(SymConvention c);  // "auto", "paper", "bop"
 std::string AucVariantName(AucVariant v);        // "vocap", "gdrnpp"
 // Throw std::invalid_argument naming the valid values.
 SymConvention ParseSymConvention(const std::string& s);
@@ -92,7 +93,7 @@ struct PaperOptions {
   std::string targets_filename = "test_targets_bop19.json";
   DatasetOverrides overrides;
   CsvOptions csv;
-  SymConvention sym_convention = SymConvention::kPaper;
+  SymConvention sym_convention = SymConvention::kAuto;
   std::optional<std::vector<int>> symmetric_obj_ids;  // replaces the convention's list
   AucVariant auc = AucVariant::kVocap;
   double recall_fraction = 0.1;  // recall at recall_fraction · diameter (strict)

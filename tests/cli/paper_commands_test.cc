@@ -107,11 +107,12 @@ TEST(PaperCommands, PaperOnGolden) {
   EXPECT_NE(out.find("AUC ADD-S"), std::string::npos);
   const Json j = LoadJsonFile(dir / "synth_icmi-test/scores_paper_bopsym.json");
   EXPECT_EQ(j["all_instances"]["recall_add_s"].get<double>(), 0.6470588235294118);
-  // The papers' convention is unknown for icmi: a one-line error, exit 2.
+  // The papers' convention is unknown for icmi: asked for explicitly, a one-line error, exit 2.
   testing::internal::CaptureStderr();
-  EXPECT_EQ(RunCli({"paper", "--datasets-path", kDev, "--results",
-                    kDev / "results/synth_icmi-test.csv", "--out", dir, "-q"}),
-            2);
+  EXPECT_EQ(
+      RunCli({"paper", "--datasets-path", kDev, "--results", kDev / "results/synth_icmi-test.csv",
+              "--out", dir, "-q", "--sym-convention", "paper"}),
+      2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("bopeval: error:"), std::string::npos);
   EXPECT_NE(err.find("icmi"), std::string::npos);

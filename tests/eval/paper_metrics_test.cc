@@ -72,7 +72,11 @@ TEST(PaperSymmetries, Conventions) {
   EXPECT_EQ(ResolveSymmetricObjIds(ycbv, o), (std::vector<int>{1, 13, 14, 16, 18, 19, 20, 21}));
   o.symmetric_obj_ids = std::vector<int>{7};
   EXPECT_EQ(ResolveSymmetricObjIds(ycbv, o), std::vector<int>{7});
-  PaperOptions p;
+  PaperOptions p;  // kAuto: bop_toolkit's list where the papers have none (icmi)
+  EXPECT_EQ(ResolveSymmetricObjIds(GetDatasetParams("icmi", "test", ""), p),
+            (std::vector<int>{1, 2, 6}));
+  EXPECT_EQ(ResolveSymmetricObjIds(ycbv, PaperOptions{}), (std::vector<int>{13, 16, 19, 20, 21}));
+  p.sym_convention = SymConvention::kPaper;
   EXPECT_THROW(ResolveSymmetricObjIds(GetDatasetParams("icmi", "test", ""), p),
                std::invalid_argument);
   EXPECT_EQ(ParseAucVariant("gdrnpp"), AucVariant::kGdrnpp);
