@@ -40,6 +40,7 @@ add_subdirectory(render)
 add_subdirectory(metrics)
 add_subdirectory(eval)
 add_subdirectory(model_runner)
+add_subdirectory(reports)
 add_subdirectory(cli)
 add_subdirectory(bench)
 

@@ -4,20 +4,25 @@
 #include <stdexcept>
 
 #include "dataset/input_error.h"
+#include "dataset/progress.h"
 
 namespace bopeval {
+
+namespace {
+const char* Nl() { return ProgressLineOpen() ? "\n" : ""; }
+}  // namespace
 
 int GuardedRun(const std::function<int()>& body) {
   try {
     return body();
   } catch (const InputError& e) {
-    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
+    std::fprintf(stderr, "%sbopeval: error: %s\n", Nl(), e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "\nbopeval: error: %s\n", e.what());
+    std::fprintf(stderr, "%sbopeval: error: %s\n", Nl(), e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "\nbopeval: internal error: %s\n", e.what());
+    std::fprintf(stderr, "%sbopeval: internal error: %s\n", Nl(), e.what());
     return 3;
   }
 }

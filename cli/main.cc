@@ -9,6 +9,7 @@
 #include "cli/cli_util.h"
 #include "cli/gt_info_command.h"
 #include "cli/paper_commands.h"
+#include "cli/report_commands.h"
 #include "cli/run_command.h"
 #include "cli/synth_command.h"
 #include "dataset/input_error.h"
@@ -151,6 +152,7 @@ int main(int argc, char** argv) {
   PaperCommandArgs paper_args;
   AddPaperCommands(app, &paper_args);
   SynthCommand synth(&app);
+  const auto report_cmds = AddReportCommands(&app);
   RunCommandArgs run_args;
   CLI::App* run_cmd = AddRunCommand(&app, &run_args);
 
@@ -170,6 +172,7 @@ int main(int argc, char** argv) {
 
   if (const int rc = RunGtInfoCommand(*gt_info); rc >= 0) return rc;
   if (auto rc = RunPaperCommands(paper_args)) return *rc;
+  if (auto rc = RunReportCommands(*report_cmds)) return *rc;
   if (*run_cmd) return RunRunCommand(run_args);
   if (synth.selected()) return synth.Run();
   if (*eval) {

@@ -1,13 +1,12 @@
 #include "cli/run_command.h"
 
-#include "cli/cli_util.h"
-
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 
 #include <cstdio>
 #include <memory>
 
+#include "cli/cli_util.h"
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"

@@ -1,7 +1,5 @@
 #include "cli/synth_command.h"
 
-#include "cli/cli_util.h"
-
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <tbb/global_control.h>
@@ -11,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "cli/cli_util.h"
 #include "dataset/input_error.h"
 #include "render/synth.h"
 
@@ -97,9 +96,8 @@ std::string RunSynth(const SynthCommandArgs& a) {
       // are unknown datasets and need the overrides.
       a.dataset == "synth" && info.width == 640 && info.height == 480
           ? std::string()
-          : fmt::format(" --im-width {} --im-height {} --vsd-delta {} --sym-obj-ids {}",
-                        info.width, info.height, info.vsd_delta,
-                        fmt::join(info.symmetric_obj_ids, ",")));
+          : fmt::format(" --im-width {} --im-height {} --vsd-delta {} --sym-obj-ids {}", info.width,
+                        info.height, info.vsd_delta, fmt::join(info.symmetric_obj_ids, ",")));
   return text;
 }
 

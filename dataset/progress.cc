@@ -5,6 +5,11 @@
 #include <cstdio>
 
 namespace bopeval {
+namespace {
+std::atomic<bool> g_line_open{false};
+}  // namespace
+
+bool ProgressLineOpen() { return g_line_open.load(); }
 
 Progress::Progress(std::string label, long total, bool quiet)
     : label_(std::move(label)), total_(total), quiet_(quiet) {
@@ -36,6 +41,7 @@ void Progress::Print(long done, bool final) {
   std::fprintf(stderr, "\r%s %ld/%ld (%.1f s)%s", label_.c_str(), done, total_, s,
                final ? "\n" : "");
   std::fflush(stderr);
+  g_line_open = !final;
 }
 
 }  // namespace bopeval

@@ -9,6 +9,10 @@
 
 namespace bopeval {
 
+// True while a progress line is on stderr without its final newline (an error
+// message then starts on a new line).
+bool ProgressLineOpen();
+
 class Progress {
  public:
   Progress(std::string label, long total, bool quiet);

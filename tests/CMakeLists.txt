@@ -38,5 +38,6 @@ if(BOPEVAL_RENDER_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists
   add_subdirectory(render)
 endif()
 add_subdirectory(paper)
+add_subdirectory(reports)
 add_subdirectory(synth)
 add_subdirectory(model_runner)

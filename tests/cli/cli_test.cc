@@ -89,7 +89,7 @@ void ExpectBadInput(const std::string& args, const fs::path& out_dir, const std:
   const RunResult r = RunBopeval(args + " --quiet --out " + out_dir.string());
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(what), std::string::npos) << "stderr: " << r.err;
-  EXPECT_LE(CountLines(r.err), 2) << r.err;  // a leading newline ends a progress line
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;  // --quiet: no progress line, one error line
   EXPECT_FALSE(fs::exists(out_dir / "synth_icmi-test")) << "partial output left behind";
 }
 

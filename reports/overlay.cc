@@ -1,0 +1,245 @@
+#include "reports/overlay.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+#include "eval/error_records.h"
+#include "eval/error_type.h"
+#include "eval/eval_data.h"
+#include "render/renderer.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+
+cv::Mat MaskMat(const Mask& m) {
+  cv::Mat out(m.height, m.width, CV_8UC1);
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x)
+      out.at<std::uint8_t>(y, x) = m.data[static_cast<size_t>(y) * m.width + x] ? 255 : 0;
+  return out;
+}
+
+cv::Scalar Scalar(const RgbColour& c) { return cv::Scalar(c[0], c[1], c[2]); }
+
+// Text with a dark box behind it; (x, y) is the top-left corner of the box.
+void Label(cv::Mat* img, const std::string& text, int x, int y, const RgbColour& colour) {
+  constexpr int kFace = cv::FONT_HERSHEY_SIMPLEX;
+  constexpr double kScale = 0.4;
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(text, kFace, kScale, 1, &baseline);
+  const int w = size.width + 4, h = size.height + baseline + 4;
+  x = std::clamp(x, 0, std::max(0, img->cols - w));
+  y = std::clamp(y, 0, std::max(0, img->rows - h));
+  cv::rectangle(*img, cv::Rect(x, y, w, h), cv::Scalar(0, 0, 0), cv::FILLED, cv::LINE_8);
+  cv::putText(*img, text, cv::Point(x + 2, y + 2 + size.height), kFace, kScale, Scalar(colour), 1,
+              cv::LINE_8);
+}
+
+std::string ErrorText(const std::string& type, double e) {
+  if (!std::isfinite(e)) return "inf";
+  if (type == "mssd" || type == "ad" || type == "add" || type == "adi")
+    return fmt::format("{:.3f}d", e);
+  if (type == "mspd" || type == "proj") return fmt::format("{:.1f}px", e);
+  if (type == "re") return fmt::format("{:.1f}deg", e);
+  if (type == "te") return fmt::format("{:.1f}mm", e);
+  return fmt::format("{:.3f}", e);
+}
+
+using EstKey = std::tuple<int, int, int>;  // im_id, obj_id, est_id
+
+}  // namespace
+
+std::vector<std::vector<std::array<int, 2>>> SilhouetteContours(const Mask& silhouette) {
+  if (silhouette.width <= 0 || silhouette.height <= 0) return {};
+  cv::Mat m = MaskMat(silhouette);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(m, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  std::vector<std::vector<std::array<int, 2>>> out;
+  for (const auto& c : contours) {
+    std::vector<std::array<int, 2>> pts;
+    for (const cv::Point& p : c) pts.push_back({p.x, p.y});
+    out.push_back(std::move(pts));
+  }
+  return out;
+}
+
+void DrawSilhouetteContours(const Mask& silhouette, const RgbColour& colour, int thickness,
+                            RgbImage* image) {
+  if (silhouette.width != image->width || silhouette.height != image->height)
+    throw std::invalid_argument(fmt::format("silhouette {}x{} does not match the image {}x{}",
+                                            silhouette.width, silhouette.height, image->width,
+                                            image->height));
+  cv::Mat m = MaskMat(silhouette);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(m, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  cv::Mat img(image->height, image->width, CV_8UC3, image->data.data());
+  cv::drawContours(img, contours, -1, Scalar(colour), std::max(1, thickness), cv::LINE_8);
+}
+
+std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& results_csv,
+                                        const fs::path& datasets_path, const fs::path& out_dir,
+                                        const OverlayOptions& opt) {
+  std::vector<OverlayImage> out;
+  if (opt.num_images <= 0) return out;
+  const ResultFileName csv_name = ParseResultFileName(results_csv);
+  if (csv_name.result_name != run.result_name)
+    throw InputError(results_csv.string(), 0, "",
+                     fmt::format("results file is for '{}', the eval folder for '{}'",
+                                 csv_name.result_name, run.result_name));
+  // The rank type, else the first type with an error folder.
+  std::string rank_type;
+  if (const ErrorTypeRun* t = run.Find(opt.rank_type); t && !t->error_dirs.empty())
+    rank_type = opt.rank_type;
+  for (const ErrorTypeRun& t : run.types)
+    if (rank_type.empty() && !t.error_dirs.empty()) rank_type = t.type;
+  if (rank_type.empty())
+    throw InputError(run.dir.string(), 0, "", "no error=... folders to rank the images with");
+  std::vector<ImageScore> ranked = RankImages(run, rank_type);
+  if (static_cast<int>(ranked.size()) > opt.num_images) ranked.resize(opt.num_images);
+
+  DatasetLoadOptions lo;
+  lo.datasets_path = datasets_path;
+  lo.targets_filename = opt.targets_filename;
+  lo.overrides = opt.overrides;
+  lo.load_meshes = false;
+  DatasetData data;
+  try {
+    data = LoadDatasetData(run.name.dataset, run.name.split, run.name.split_type, lo);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(results_csv.string(), 0, "dataset", e.what());
+  }
+  const ResultsData results = LoadResults(results_csv, data);
+  const BopPaths paths = data.paths();
+
+  // Smallest error per (im, obj, est) and type, for the images drawn.
+  std::set<int> scenes;
+  for (const ImageScore& s : ranked) scenes.insert(s.scene_id);
+  std::map<int, std::map<EstKey, std::map<std::string, double>>> errors;  // scene -> ...
+  std::map<int, std::vector<EstKey>> drawn_estimates;                     // scene -> rank type
+  for (const ErrorTypeRun& t : run.types) {
+    if (t.error_dirs.empty()) continue;
+    Normalization norm = Normalization::kNone;
+    try {
+      norm = NormalizationOf(ParseErrorType(t.type));
+    } catch (const std::invalid_argument&) {
+    }
+    for (int scene : scenes) {
+      const fs::path f = t.error_dirs.front() / fmt::format("errors_{:06d}.json", scene);
+      for (const ErrorRecord& r : LoadErrorFile(f)) {
+        double e = std::numeric_limits<double>::infinity();
+        for (const GtError& g : r.errors)
+          if (!g.values.empty()) e = std::min(e, g.values.front());
+        if (norm == Normalization::kDiameter) {
+          auto it = data.models_info.find(r.obj_id);
+          if (it == data.models_info.end())
+            throw InputError(f.string(), 0, "obj_id",
+                             fmt::format("object {} is not in models_info.json", r.obj_id));
+          e /= it->second.diameter;
+        } else if (norm == Normalization::kImageWidth) {
+          e *= data.params.MspdFactor();
+        }
+        const EstKey key{r.im_id, r.obj_id, r.est_id};
+        errors[scene][key][t.type] = e;
+        if (t.type == rank_type) drawn_estimates[scene].push_back(key);
+      }
+    }
+  }
+
+  Renderer renderer;
+  auto ensure_model = [&](int obj_id) {
+    if (!renderer.HasModel(obj_id)) renderer.AddModel(LoadPlyModel(paths.Model(obj_id), obj_id));
+  };
+  RenderOptions ro;
+  ro.output_mask = true;
+  ro.parallel = true;
+
+  for (const ImageScore& s : ranked) {
+    const fs::path rgb_path = paths.Rgb(s.scene_id, s.im_id);
+    cv::Mat bgr = cv::imread(rgb_path.string(), cv::IMREAD_COLOR);
+    if (bgr.empty()) throw InputError(rgb_path.string(), 0, "", "missing or unreadable image");
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    RgbImage image;
+    image.width = rgb.cols;
+    image.height = rgb.rows;
+    image.data.assign(rgb.data, rgb.data + static_cast<size_t>(3) * rgb.cols * rgb.rows);
+
+    const SceneData& sd = data.scenes.at(s.scene_id);
+    const CameraInfo& cam = sd.camera.at(s.im_id);
+    const PinholeCamera camera = PinholeCamera::FromK(cam.K, image.width, image.height);
+
+    std::set<int> target_objs;
+    for (const SceneTargets& st : data.targets)
+      if (st.scene_id == s.scene_id)
+        for (const ImageTargets& it : st.images)
+          if (it.im_id == s.im_id)
+            for (const Target& t : it.objects) target_objs.insert(t.obj_id);
+    if (opt.draw_gt) {
+      for (const GtInstance& g : sd.gt.at(s.im_id)) {
+        if (!target_objs.count(g.obj_id)) continue;
+        ensure_model(g.obj_id);
+        const RenderResult r = renderer.Render(g.obj_id, g.cam_R_m2c, g.cam_t_m2c, camera, ro);
+        DrawSilhouetteContours(r.mask, opt.gt_colour, opt.thickness, &image);
+      }
+    }
+
+    OverlayImage ov;
+    ov.scene_id = s.scene_id;
+    ov.im_id = s.im_id;
+    ov.image_score = s.score;
+    ov.rank_type = rank_type;
+    std::vector<std::pair<PixelBox, std::string>> labels;
+    for (const EstKey& key : drawn_estimates[s.scene_id]) {
+      const auto& [im_id, obj_id, est_id] = key;
+      if (im_id != s.im_id) continue;
+      auto g = results.groups.find({s.scene_id, im_id, obj_id});
+      if (g == results.groups.end() || est_id < 0 || est_id >= static_cast<int>(g->second.size()))
+        throw InputError(results_csv.string(), 0, "",
+                         fmt::format("estimate {} of object {} in scene {} image {} is in the "
+                                     "error files but not in the CSV",
+                                     est_id, obj_id, s.scene_id, im_id));
+      const Estimate& est = results.estimates[g->second[est_id]];
+      OverlayEstimate oe;
+      oe.obj_id = obj_id;
+      oe.est_id = est_id;
+      oe.score = est.score;
+      oe.errors = errors[s.scene_id][key];
+      oe.label = fmt::format("{}#{} {} {}", obj_id, est_id, rank_type,
+                             ErrorText(rank_type, oe.errors[rank_type]));
+      ensure_model(obj_id);
+      const RenderResult r = renderer.Render(obj_id, est.R, est.t, camera, ro);
+      DrawSilhouetteContours(r.mask, opt.estimate_colour, opt.thickness, &image);
+      if (!r.hit_box.empty()) labels.emplace_back(r.hit_box, oe.label);
+      ov.estimates.push_back(std::move(oe));
+    }
+    cv::Mat img(image.height, image.width, CV_8UC3, image.data.data());
+    for (const auto& [box, text] : labels) Label(&img, text, box.x0, box.y0 - 16, opt.label_colour);
+    Label(&img,
+          fmt::format("scene {} im {}  image {} {:.3f}", s.scene_id, s.im_id,
+                      ErrorTypeLabel(rank_type), s.score),
+          0, 0, opt.label_colour);
+
+    cv::Mat bgr_out;
+    cv::cvtColor(img, bgr_out, cv::COLOR_RGB2BGR);
+    std::vector<std::uint8_t> png;
+    if (!cv::imencode(".png", bgr_out, png))
+      throw std::runtime_error("could not encode overlay PNG");
+    ov.file = out_dir / fmt::format("{}_{:06d}_{:06d}.png", run.result_name, s.scene_id, s.im_id);
+    WriteFileAtomic(ov.file, std::string(png.begin(), png.end()));
+    out.push_back(std::move(ov));
+  }
+  return out;
+}
+
+}  // namespace bopeval
