@@ -3,8 +3,8 @@
 # bopeval, synthesizes the default BOP-format dataset (6 procedural objects
 # with discrete/continuous symmetries, 4 scenes x 5 images, noisy depth with
 # holes, occlusion, truncation) with a predictions CSV, evaluates it with the
-# full BOP'19 protocol (VSD, MSSD, MSPD) plus ADD/ADD-S/ADD(-S), and prints
-# the scores.
+# full BOP'19 protocol (VSD, MSSD, MSPD) plus ADD/ADD-S/ADD(-S) and their
+# AUC, prints the scores and writes a report (HTML, Markdown, LaTeX, plots).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup
@@ -16,5 +16,11 @@ BOPEVAL=./build/cli/bopeval
 "$BOPEVAL" eval --datasets-path "$OUT/datasets" \
   --results "$OUT/datasets/results/synth_synth-test.csv" \
   --errors vsd,mssd,mspd,ad,add,adi --out "$OUT/eval"
+"$BOPEVAL" paper --datasets-path "$OUT/datasets" \
+  --results "$OUT/datasets/results/synth_synth-test.csv" --out "$OUT/eval" --quiet
+"$BOPEVAL" report "$OUT/eval/synth_synth-test" --out "$OUT/report" \
+  --datasets-path "$OUT/datasets" --results "$OUT/datasets/results/synth_synth-test.csv" \
+  --overlays 3 --no-timestamp
 echo "scores: $OUT/eval/synth_synth-test/scores_bop19.json"
 cat "$OUT/eval/synth_synth-test/scores_bop19.json"; echo
+echo "report: $OUT/report/report.html (Markdown: $OUT/report/report.md)"
