@@ -36,10 +36,12 @@ std::vector<Detection> LoadDetections(const std::filesystem::path& path) {
       if (!std::isfinite(d.bbox[k]))
         throw InputError(file, 0, fmt::format("{}.bbox[{}]", ctx, k), "not finite");
     }
-    if (d.bbox[2] < 0 || d.bbox[3] < 0)
-      throw InputError(file, 0, ctx + ".bbox", "negative width or height");
-    if (auto it = rec.find("time"); it != rec.end() && !it->is_null())
+    if (!(d.bbox[2] > 0) || !(d.bbox[3] > 0))
+      throw InputError(file, 0, ctx + ".bbox", "width and height must be positive");
+    if (auto it = rec.find("time"); it != rec.end() && !it->is_null()) {
       d.time = JsonNumber(*it, file, ctx + ".time");
+      if (!std::isfinite(d.time)) throw InputError(file, 0, ctx + ".time", "not finite");
+    }
     out.push_back(d);
   }
   return out;

@@ -97,6 +97,12 @@ TEST(Detections, ErrorsNameFileAndField) {
   EXPECT_EQ(ExpectInputError([&] { LoadDetections(r); }).field(), "[0].score");
   EXPECT_EQ(ExpectInputError([&] { LoadDetections("/nonexistent/det.json"); }).file(),
             "/nonexistent/det.json");
+  const fs::path z = Temp("bad_det4.json", R"([{"scene_id": 2, "image_id": 3, "category_id": 1,
+                           "score": 0.5, "bbox": [1, 2, 0, 4]}])");
+  EXPECT_EQ(ExpectInputError([&] { LoadDetections(z); }).field(), "[0].bbox");
+  const fs::path t = Temp("bad_det5.json", R"([{"scene_id": 2, "image_id": 3, "category_id": 1,
+                           "score": 0.5, "bbox": [1, 2, 3, 4], "time": NaN}])");
+  EXPECT_EQ(ExpectInputError([&] { LoadDetections(t); }).field(), "[0].time");
 }
 
 TEST(Detections, UnknownObject) {
