@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli/ablate_command.h"
 #include "cli/cli_util.h"
 #include "cli/gt_info_command.h"
 #include "cli/paper_commands.h"
@@ -155,6 +156,8 @@ int main(int argc, char** argv) {
   const auto report_cmds = AddReportCommands(&app);
   RunCommandArgs run_args;
   CLI::App* run_cmd = AddRunCommand(&app, &run_args);
+  AblateCommandArgs ablate_args;
+  CLI::App* ablate_cmd = AddAblateCommand(&app, &ablate_args);
 
   try {
     app.parse(argc, argv);
@@ -174,6 +177,7 @@ int main(int argc, char** argv) {
   if (auto rc = RunPaperCommands(paper_args)) return *rc;
   if (auto rc = RunReportCommands(*report_cmds)) return *rc;
   if (*run_cmd) return RunRunCommand(run_args);
+  if (*ablate_cmd) return RunAblateCommand(ablate_args);
   if (synth.selected()) return synth.Run();
   if (*eval) {
     return run(eval_args, [&](const EvalOptions& o) {

@@ -8,3 +8,11 @@ target_link_libraries(bopeval_model_runner
   PUBLIC bopeval_dataset bopeval_render
   PRIVATE opencv::dnn opencv::imgproc opencv::imgcodecs opencv::core fmt::fmt TBB::tbb
           ${CMAKE_DL_LIBS})
+
+# The ablation driver (`bopeval ablate`): runs, scores and reports variants. A library of its
+# own so that bopeval_model_runner depends on neither the evaluation nor the reports.
+add_library(bopeval_ablation ablation.cc)
+target_include_directories(bopeval_ablation PUBLIC ${BOPEVAL_ROOT})
+target_link_libraries(bopeval_ablation
+  PUBLIC bopeval_model_runner bopeval_eval bopeval_reports bopeval_dataset
+  PRIVATE fmt::fmt)

@@ -10,6 +10,10 @@ Official checkpoint:
 Test fixture (reduced widths, random weights, a few MB):
   export_mrcnet.py --fixture tests/data/mrcnet_fixture
 
+Synthetic-demo fixture (dataset synth of `bopeval synth`, objects 1..6, split layout, batch 1
+and 4, even smaller widths, random weights, compacted tensor names; < 3 MB):
+  export_mrcnet.py --fixture-synth tests/data/mrcnet_synth_fixture
+
 Needs Debian's python3-torch (1.13) and python3-onnx (1.12). Use /usr/bin/python3.
 """
 
@@ -295,6 +299,68 @@ def fixture(out):
                   indent=1)
 
 
+# ---------------------------------------------------------------- synth fixture
+def synth_widths():
+    """Smallest widths the structure allows with 4 GroupNorm groups (6 decoders, K = 576)."""
+    return Widths(base=2, blocks=(1, 1, 1, 1), emb=4, down=4, reg=4, hidden=4, groups=4,
+                  n_decoders=len(ref.object_list('synth')), n_rot=576)
+
+
+def compact_onnx(path):
+    """Renames every internal tensor to a short name and drops node names (the graph inputs
+    and outputs keep theirs): the names of the exported graphs are most of their bytes."""
+    import onnx
+    m = onnx.load(path)
+    g = m.graph
+    keep = {v.name for v in g.input} | {v.name for v in g.output}
+    names = {}
+
+    def short(n):
+        if not n or n in keep:
+            return n
+        if n not in names:
+            names[n] = f'{len(names):x}'
+        return names[n]
+    for t in g.initializer:
+        t.name = short(t.name)
+    for node in g.node:
+        node.name = ''
+        for i, n in enumerate(node.input):
+            node.input[i] = short(n)
+        for i, n in enumerate(node.output):
+            node.output[i] = short(n)
+    for v in g.value_info:
+        v.name = short(v.name)
+    m.producer_name, m.producer_version = 'bopeval export_mrcnet.py', ''
+    onnx.checker.check_model(m)
+    onnx.save(m, path)
+
+
+def fixture_synth(out):
+    """Random-weight network for `bopeval synth` datasets (objects 1..6, decoder index
+    obj_id - 1, tau_z range ref.DEPTH_RANGES['synth']). No reference values: it only has to
+    run end to end (bopeval run --runner mrcnet ... --eval) with TTA on and off."""
+    dataset = 'synth'
+    obj_list = ref.object_list(dataset)
+    torch.manual_seed(0)
+    net = MRCNet(synth_widths()).eval()
+    with torch.no_grad():
+        for p in net.parameters():  # perturb norms away from identity
+            if p.dim() == 1 and p.numel() > 1:
+                p.add_(0.1 * torch.randn_like(p))
+    # Bias bumps so that random weights classify a plausible depth (tau_z ~ 0.55, the middle
+    # of the synth objects' 0.2-0.75) and a translation near the crop centre.
+    near, far = ref.DEPTH_RANGES[dataset]
+    z_bin = round((0.55 - near) / (far - near) * 1000)
+    bias_window(net.classifier.depth_clf.linear2, z_bin, 40, 3.0)
+    bias_window_2d(net.classifier.trans_clf.linear2, 32, 32, 6, 3.0)
+    d = os.path.join(out, 'split')
+    export_all(net, dataset, obj_list, d, ['split'], [1, 4], 11, extra=dict(fixture=True))
+    for f in sorted(os.listdir(d)):
+        if f.endswith('.onnx'):
+            compact_onnx(os.path.join(d, f))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -307,7 +373,12 @@ def main():
     ap.add_argument('--num-rotation-bins', type=int, default=4608)
     ap.add_argument('--opset', type=int, default=11)
     ap.add_argument('--fixture', metavar='DIR')
+    ap.add_argument('--fixture-synth', metavar='DIR')
     a = ap.parse_args()
+    if a.fixture_synth:
+        os.makedirs(a.fixture_synth, exist_ok=True)
+        fixture_synth(a.fixture_synth)
+        return
     if a.fixture:
         os.makedirs(a.fixture, exist_ok=True)
         fixture(a.fixture)

@@ -12,14 +12,20 @@ import torch
 from mrcnet_net import Flags
 
 CROP = 256
+# synth (`bopeval synth`, not an official MRC-Net dataset): tau_z = t_z / fx_roi
+# = t_z * 1.5 max(bw, bh) / (256 fx) ~ 1.5 * (projected object extent in mm) / 256, so it hardly
+# depends on the camera distance (400-1300 mm); the synth objects (diameters 94-124 mm, ids 7+
+# scaled up to 1.25x per 6 ids) give 0.2-0.75 on the default dataset (GT boxes; smaller for
+# truncated / occluded boxes); [0.05, 1.25] covers that with margin (1.2e-3 per bin, about 1 mm).
 DEPTH_RANGES = {'tless': (0.05, 1.70), 'itodd': (0.01, 1.85), 'ycbv': (0.03, 2.00),
-                'lmo': (0.01, 2.15)}
+                'lmo': (0.01, 2.15), 'synth': (0.05, 1.25)}
 LMO_OBJECTS = [1, 5, 6, 8, 9, 10, 11, 12]
 
 
 def object_list(dataset):
+    # synth: the default `bopeval synth` objects 1..6, decoder index obj_id - 1.
     return {'tless': list(range(1, 31)), 'itodd': list(range(1, 29)),
-            'ycbv': list(range(1, 22)), 'lmo': LMO_OBJECTS}[dataset]
+            'ycbv': list(range(1, 22)), 'lmo': LMO_OBJECTS, 'synth': list(range(1, 7))}[dataset]
 
 
 # ---------------------------------------------------------------- SO(3) grid (spec §4)

@@ -16,3 +16,10 @@ add_dependencies(model_runner_test bopeval_test_runner_plugin bopeval_test_not_a
 bopeval_add_test(run_command_test
   SOURCES run_command_test.cc
   LIBS bopeval_cli bopeval_model_runner bopeval_eval bopeval_dataset CLI11::CLI11 fmt::fmt TBB::tbb)
+
+# `bopeval synth` + `bopeval run --runner mrcnet --eval` through the binary, on the synth
+# fixture network (tests/data/mrcnet_synth_fixture), TTA on and off.
+bopeval_add_test(mrcnet_synth_test
+  SOURCES mrcnet_synth_test.cc
+  LIBS bopeval_dataset fmt::fmt)
+add_dependencies(mrcnet_synth_test bopeval)

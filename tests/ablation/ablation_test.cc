@@ -1,0 +1,365 @@
+// The ablation driver (model_runner/ablation.h) on a small `bopeval synth` dataset: csv
+// variants (the synthetic predictions and a noisier copy) and the MRC-Net fixture networks
+// with TTA on and off, scored and reported side by side; determinism; bad configs.
+#include "model_runner/ablation.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "cli/ablate_command.h"
+#include "dataset/input_error.h"
+#include "dataset/json_io.h"
+#include "dataset/results_csv.h"
+#include "model_runner/detections.h"
+#include "render/synth.h"
+
+namespace bopeval {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
+
+// Written once per test binary: ROOT/datasets/synth, ROOT/preds/{low,high}_synth-test.csv,
+// ROOT/detections.json (the detections of objects 1 and 5, the fixture's decoders),
+// ROOT/mrcnet (the fixture's split model, exported "for" dataset synth).
+// One folder per process (ctest -j runs the tests as parallel processes), removed at exit.
+struct TempRoot {
+  fs::path path =
+      fs::temp_directory_path() / ("bopeval_ablation_test_" + std::to_string(::getpid()));
+  ~TempRoot() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+fs::path Root() {
+  static const TempRoot temp;
+  static const fs::path root = [] {
+    const fs::path r = temp.path;
+    fs::remove_all(r);
+    SynthOptions so;
+    so.seed = 7;
+    so.num_objects = 6;
+    so.num_scenes = 2;
+    so.images_per_scene = 2;
+    so.min_instances = 3;
+    so.max_instances = 4;
+    WriteSynthDataset(r / "datasets", "synth", so);
+    SynthPredictionOptions low;
+    low.method = "low";
+    WriteSynthPredictions(r / "datasets", "synth", r / "preds", low);
+    SynthPredictionOptions high = low;
+    high.method = "high";
+    high.seed = 2;
+    high.miss_prob = 0.3;
+    high.gross_prob = 0.2;
+    for (SynthNoiseLevel& n : high.noise_levels) {
+      n.rot_deg *= 4;
+      n.trans_mm *= 4;
+    }
+    WriteSynthPredictions(r / "datasets", "synth", r / "preds", high);
+    const SynthDetectionFile det = WriteSynthDetections(r / "datasets", "synth", r / "det");
+    Json all = LoadJsonFile(det.path), kept = Json::array();
+    for (const Json& d : all) {
+      const int obj = d["category_id"].get<int>();
+      if (obj == 1 || obj == 5) kept.push_back(d);
+    }
+    WriteFileAtomic(r / "detections.json", kept.dump());
+    fs::copy(kFixture / "split", r / "mrcnet", fs::copy_options::recursive);
+    std::string model = ReadFileText(r / "mrcnet/model.json");
+    const std::string from = "\"dataset\": \"lmo\"";
+    model.replace(model.find(from), from.size(), "\"dataset\": \"synth\"");
+    WriteFileAtomic(r / "mrcnet/model.json", model);
+    return r;
+  }();
+  return root;
+}
+
+Json CsvVariant(const std::string& name, const std::string& csv) {
+  return Json{{"name", name}, {"runner", "csv"}, {"model", "preds/" + csv}};
+}
+
+Json BaseConfig() {
+  Json c = {{"datasets_path", "datasets"},
+            {"dataset", "synth"},
+            {"split", "test"},
+            {"detections", "detections.json"},
+            {"errors", "vsd,mssd,mspd"}};
+  c["variants"] = Json::array(
+      {CsvVariant("low", "low_synth-test.csv"), CsvVariant("high", "high_synth-test.csv")});
+  return c;
+}
+
+fs::path WriteConfig(const Json& c, const std::string& name) {
+  const fs::path p = Root() / name;
+  WriteFileAtomic(p, c.dump(2));
+  return p;
+}
+
+AblationResult RunConfig(const fs::path& config, const fs::path& out) {
+  fs::remove_all(out);
+  AblationOptions o;
+  o.out_dir = out;
+  o.quiet = true;
+  o.no_timestamp = true;
+  o.threads = 2;
+  o.report.formats = {ReportFormat::kMarkdown, ReportFormat::kLatex, ReportFormat::kJson};
+  o.report.plot_formats = {};
+  return RunAblation(LoadAblationConfig(config), o);
+}
+
+std::vector<std::string> SplitCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  std::getline(ss, cell, '|');  // before the first '|'
+  while (std::getline(ss, cell, '|')) {
+    const size_t b = cell.find_first_not_of(" *_");
+    const size_t e = cell.find_last_not_of(" *_");
+    cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+  }
+  if (!cells.empty() && cells.back().empty()) cells.pop_back();
+  return cells;
+}
+
+// The Markdown table whose header holds AR_VSD: header cells and body rows.
+std::vector<std::vector<std::string>> ArTable(const std::string& md,
+                                              std::vector<std::string>* header) {
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream ss(md);
+  std::string line;
+  bool in = false;
+  while (std::getline(ss, line)) {
+    std::erase(line, '\\');
+    if (!in) {
+      if (line.rfind('|', 0) == 0 && line.find("AR_VSD") != std::string::npos &&
+          line.find("AR_MSPD") != std::string::npos) {
+        *header = SplitCells(line);
+        in = true;
+        std::getline(ss, line);  // | --- |
+      }
+      continue;
+    }
+    if (line.rfind('|', 0) != 0) break;
+    rows.push_back(SplitCells(line));
+  }
+  return rows;
+}
+
+// Checks that a printed number equals v to its printed precision.
+void ExpectPrinted(const std::string& cell, double v, const std::string& what) {
+  SCOPED_TRACE(what + ": '" + cell + "'");
+  ASSERT_FALSE(cell.empty());
+  const double printed = std::stod(cell);
+  const size_t dot = cell.find('.');
+  const int digits = dot == std::string::npos ? 0 : static_cast<int>(cell.size() - dot - 1);
+  // Percent or fraction: accept either scale.
+  const double scale = std::abs(printed - v) <= std::abs(printed - 100 * v) ? 1.0 : 100.0;
+  EXPECT_LE(std::abs(printed - scale * v), 0.5 * std::pow(10.0, -digits) + 1e-12) << v;
+}
+
+TEST(Ablation, FourVariantsScoredAndReported) {
+  Json c = BaseConfig();
+  c["variants"].push_back(Json{{"name", "mrcnet"},
+                               {"runner", "mrcnet"},
+                               {"model", "mrcnet"},
+                               {"tta", true},
+                               {"options", Json{{"fov_mode", "official"}}}});
+  c["variants"].push_back(
+      Json{{"name", "mrcnet-ttaoff"}, {"runner", "mrcnet"}, {"model", "mrcnet"}, {"tta", false}});
+  const fs::path out = Root() / "out4";
+  const AblationResult r = RunConfig(WriteConfig(c, "four.json"), out);
+  ASSERT_EQ(r.variants.size(), 4u);
+  const int num_dets = static_cast<int>(LoadDetections(Root() / "detections.json").size());
+  ASSERT_GT(num_dets, 0);
+
+  std::map<std::string, Json> scores;
+  for (const AblationVariantResult& v : r.variants) {
+    SCOPED_TRACE(v.name);
+    EXPECT_EQ(v.csv, out / "results" / (v.name + "_synth-test.csv"));
+    ASSERT_TRUE(fs::is_regular_file(v.csv));
+    EXPECT_EQ(v.eval_dir, out / "eval" / (v.name + "_synth-test"));
+    const auto ests = LoadResultsCsv(v.csv);
+    EXPECT_EQ(static_cast<int>(ests.size()), v.num_estimates);
+    EXPECT_GT(v.num_estimates, 0);
+    const Json s = LoadJsonFile(v.eval_dir / "scores_bop19.json");
+    for (const char* k : {"bop19_average_recall", "bop19_average_recall_vsd",
+                          "bop19_average_recall_mssd", "bop19_average_recall_mspd"})
+      ASSERT_TRUE(s.contains(k)) << k;
+    EXPECT_DOUBLE_EQ(s["bop19_average_recall"].get<double>(),
+                     v.eval.Bop19Json()["bop19_average_recall"].get<double>());
+    scores[v.name] = s;
+  }
+  // MRC-Net: one pose per detection, with and without TTA.
+  EXPECT_EQ(r.variants[2].num_estimates, num_dets);
+  EXPECT_EQ(r.variants[3].num_estimates, num_dets);
+  // The noisier copy scores lower.
+  const double ar_low = scores["low"]["bop19_average_recall"].get<double>();
+  const double ar_high = scores["high"]["bop19_average_recall"].get<double>();
+  std::printf("AR low %.4f high %.4f mrcnet %.4f mrcnet-ttaoff %.4f\n", ar_low, ar_high,
+              scores["mrcnet"]["bop19_average_recall"].get<double>(),
+              scores["mrcnet-ttaoff"]["bop19_average_recall"].get<double>());
+  EXPECT_GT(ar_low, 0.5);
+  EXPECT_LT(ar_high, ar_low - 0.05);
+
+  // The report's AR table: one row per variant, numbers = scores_bop19.json.
+  const std::string md = ReadFileText(out / "report/report.md");
+  std::vector<std::string> header;
+  const auto rows = ArTable(md, &header);
+  ASSERT_EQ(rows.size(), 4u) << md;
+  const std::map<std::string, std::string> columns = {{"AR_VSD", "bop19_average_recall_vsd"},
+                                                      {"AR_MSSD", "bop19_average_recall_mssd"},
+                                                      {"AR_MSPD", "bop19_average_recall_mspd"},
+                                                      {"AR", "bop19_average_recall"}};
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const std::string& name = r.variants[i].name;
+    ASSERT_EQ(rows[i].size(), header.size());
+    EXPECT_EQ(rows[i][0], name + "_synth-test");
+    int checked = 0;
+    for (size_t col = 1; col < header.size(); ++col) {
+      auto it = columns.find(header[col]);
+      if (it == columns.end()) continue;
+      ExpectPrinted(rows[i][col], scores[name][it->second].get<double>(), name + " " + header[col]);
+      ++checked;
+    }
+    EXPECT_EQ(checked, 4);
+  }
+  const std::string tex = ReadFileText(out / "report/report.tex");
+  for (const AblationVariantResult& v : r.variants)
+    EXPECT_NE(tex.find(v.name), std::string::npos) << v.name;
+}
+
+TEST(Ablation, SameConfigSameBytes) {
+  Json c = BaseConfig();
+  c["variants"].push_back(Json{{"name", "low-opt"},
+                               {"runner", "csv"},
+                               {"model", "preds/low_synth-test.csv"},
+                               {"tta", false},
+                               {"options", Json{{"unused", 1}}}});
+  const fs::path config = WriteConfig(c, "three.json");
+  const fs::path out = Root() / "out3";
+  std::map<fs::path, std::string> first;
+  const auto collect = [&](std::map<fs::path, std::string>* files) {
+    for (const auto& e : fs::recursive_directory_iterator(out))
+      if (e.is_regular_file()) (*files)[fs::relative(e.path(), out)] = ReadFileText(e.path());
+  };
+  RunConfig(config, out);
+  collect(&first);
+  std::map<fs::path, std::string> second;
+  RunConfig(config, out);
+  collect(&second);
+  ASSERT_EQ(first.size(), second.size());
+  EXPECT_TRUE(first.count("report/report.md"));
+  EXPECT_TRUE(first.count("report/report.json"));
+  for (const auto& [p, text] : first) {
+    ASSERT_TRUE(second.count(p)) << p;
+    EXPECT_TRUE(second[p] == text) << p;
+  }
+  // Same predictions under another name: the same scores.
+  EXPECT_EQ(ReadFileText(out / "eval/low_synth-test/scores_bop19.json"),
+            ReadFileText(out / "eval/low-opt_synth-test/scores_bop19.json"));
+}
+
+void ExpectBadConfig(const Json& c, const std::string& field, const std::string& what = "") {
+  SCOPED_TRACE(field);
+  const fs::path p = WriteConfig(c, "bad.json");
+  try {
+    LoadAblationConfig(p);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+TEST(Ablation, BadConfigNamesTheField) {
+  Json c = BaseConfig();
+  c.erase("detections");
+  ExpectBadConfig(c, "detections", "missing");
+  c = BaseConfig();
+  c["variants"][1]["runner"] = "nope";
+  ExpectBadConfig(c, "variants[1].runner", "unknown runner 'nope'");
+  c = BaseConfig();
+  c["variants"][1].erase("runner");
+  ExpectBadConfig(c, "variants[1].runner", "missing");
+  c = BaseConfig();
+  c["variants"][0]["name"] = "soft_labels";
+  ExpectBadConfig(c, "variants[0].name", "'_'");
+  c = BaseConfig();
+  c["variants"][1]["name"] = "low";
+  ExpectBadConfig(c, "variants[1].name", "duplicate");
+  c = BaseConfig();
+  c["variants"][0]["tta"] = "maybe";
+  ExpectBadConfig(c, "variants[0].tta");
+  c = BaseConfig();
+  c["variants"][0]["option"] = Json::object();
+  ExpectBadConfig(c, "variants[0].option", "unknown key");
+  c = BaseConfig();
+  c["errors"] = "vsd,nope";
+  ExpectBadConfig(c, "errors");
+  c = BaseConfig();
+  c["variants"] = Json::array();
+  ExpectBadConfig(c, "variants");
+  c = BaseConfig();
+  c["datasets_path"] = "no_such_folder";
+  ExpectBadConfig(c, "datasets_path", "no such folder");
+  c = BaseConfig();
+  c["variants"][0]["plugin"] = "no_such_plugin.so";
+  ExpectBadConfig(c, "variants[0].plugin", "no such file");
+}
+
+TEST(Ablation, RunnerOptionErrorNamesTheVariant) {
+  Json c = BaseConfig();
+  c["variants"][1] = Json{{"name", "cmd"}, {"runner", "command"}};  // no command option
+  const fs::path p = WriteConfig(c, "badrun.json");
+  try {
+    RunConfig(p, Root() / "outbad");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.field(), "variants[1]");
+    EXPECT_NE(std::string(e.what()).find("variant 'cmd': runner command"), std::string::npos)
+        << e.what();
+  }
+}
+
+int RunCli(std::vector<std::string> argv) {
+  CLI::App app;
+  AblateCommandArgs args;
+  CLI::App* cmd = AddAblateCommand(&app, &args);
+  argv.insert(argv.begin(), "bopeval");
+  std::vector<const char*> c;
+  for (const auto& s : argv) c.push_back(s.c_str());
+  try {
+    app.parse(static_cast<int>(c.size()), c.data());
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  EXPECT_TRUE(*cmd);
+  return RunAblateCommand(args);
+}
+
+TEST(Ablation, Command) {
+  const fs::path config = WriteConfig(BaseConfig(), "cli.json");
+  const fs::path out = Root() / "outcli";
+  fs::remove_all(out);
+  ASSERT_EQ(RunCli({"ablate", config.string(), "--out", out.string(), "--threads", "2", "--quiet",
+                    "--no-timestamp", "--format", "md"}),
+            0);
+  EXPECT_TRUE(fs::is_regular_file(out / "results/low_synth-test.csv"));
+  EXPECT_TRUE(fs::is_regular_file(out / "eval/high_synth-test/scores_bop19.json"));
+  EXPECT_TRUE(fs::is_regular_file(out / "report/report.md"));
+  Json bad = BaseConfig();
+  bad["variants"][0]["runner"] = "nope";
+  EXPECT_EQ(RunCli({"ablate", WriteConfig(bad, "clibad.json").string(), "--quiet"}), 2);
+  EXPECT_EQ(RunCli({"ablate", (Root() / "missing.json").string()}), 2);
+}
+
+}  // namespace
+}  // namespace bopeval
