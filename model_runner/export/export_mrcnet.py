@@ -53,8 +53,31 @@ def export(module, inputs, names_in, names_out, path, opset):
                               do_constant_folding=True)
     finally:
         Flags.onnx_safe = False
+    fold_identity_initializers(path)
     import onnx
     onnx.checker.check_model(onnx.load(path))
+
+
+def fold_identity_initializers(path):
+    """torch.onnx deduplicates equal parameter tensors (e.g. untouched norm weights of 1 and
+    biases of 0) into one initializer read through Identity nodes; OpenCV 4.6's importer
+    rejects an Identity whose input is an initializer. Give each such output its own copy."""
+    import copy
+    import onnx
+    m = onnx.load(path)
+    inits = {i.name: i for i in m.graph.initializer}
+    keep = []
+    for n in m.graph.node:
+        if n.op_type == 'Identity' and len(n.input) == 1 and n.input[0] in inits:
+            t = copy.deepcopy(inits[n.input[0]])
+            t.name = n.output[0]
+            m.graph.initializer.append(t)
+        else:
+            keep.append(n)
+    if len(keep) != len(m.graph.node):
+        del m.graph.node[:]
+        m.graph.node.extend(keep)
+        onnx.save(m, path)
 
 
 def shapes(wd, n):
