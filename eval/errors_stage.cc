@@ -18,13 +18,33 @@
 namespace bopeval {
 namespace {
 
-struct Job {
-  int scene_id, im_id, obj_id;
-  int est_index;  // into results.estimates
-  int est_id;
-};
+using Job = ErrorJob;
 
 }  // namespace
+
+std::vector<ErrorJob> ListErrorJobs(const DatasetData& data, const ResultsData& results,
+                                    int n_top) {
+  std::vector<ErrorJob> jobs;
+  for (const SceneTargets& st : data.targets) {
+    for (const ImageTargets& it : st.images) {
+      for (const Target& t : it.objects) {
+        const int k = n_top == 0  ? std::numeric_limits<int>::max()
+                      : n_top < 0 ? t.inst_count
+                                  : n_top;
+        auto g = results.groups.find({st.scene_id, it.im_id, t.obj_id});
+        if (g == results.groups.end()) continue;
+        std::vector<int> order(g->second.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          return results.estimates[g->second[a]].score > results.estimates[g->second[b]].score;
+        });
+        for (int i = 0; i < static_cast<int>(order.size()) && i < k; ++i)
+          jobs.push_back({st.scene_id, it.im_id, t.obj_id, g->second[order[i]], order[i]});
+      }
+    }
+  }
+  return jobs;
+}
 
 ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, ErrorType type,
                        const ErrorsOptions& opt) {
@@ -44,34 +64,11 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
                       data.params.name));
   }
 
-  // Jobs in bop_toolkit's processing order: scenes and images in target
-  // order, objects in target order, estimates by stable descending score.
-  std::vector<Job> jobs;
   for (const SceneTargets& st : data.targets) {
     set.scene_order.push_back(st.scene_id);
     set.scenes[st.scene_id];
-    for (const ImageTargets& it : st.images) {
-      for (const Target& t : it.objects) {
-        int k;
-        if (opt.n_top == 0)
-          k = std::numeric_limits<int>::max();
-        else if (opt.n_top < 0)
-          k = t.inst_count;
-        else
-          k = opt.n_top;
-        auto g = results.groups.find({st.scene_id, it.im_id, t.obj_id});
-        if (g == results.groups.end()) continue;
-        std::vector<int> order(g->second.size());
-        std::iota(order.begin(), order.end(), 0);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-          return results.estimates[g->second[a]].score > results.estimates[g->second[b]].score;
-        });
-        for (int i = 0; i < static_cast<int>(order.size()) && i < k; ++i) {
-          jobs.push_back({st.scene_id, it.im_id, t.obj_id, g->second[order[i]], order[i]});
-        }
-      }
-    }
   }
+  const std::vector<Job> jobs = ListErrorJobs(data, results, opt.n_top);
 
   // VSD needs the test depth of each image: load the ones with jobs once.
   std::map<std::pair<int, int>, size_t> depth_index;

@@ -19,6 +19,19 @@ struct ErrorsOptions {
   bool quiet = false;
 };
 
+// One estimate to evaluate: the target (scene, image, object), the row in
+// results.estimates and its est_id (position among the rows of that target).
+struct ErrorJob {
+  int scene_id = 0, im_id = 0, obj_id = 0;
+  int est_index = 0;
+  int est_id = 0;
+};
+
+// The estimates bop_toolkit evaluates, in its processing order: scenes and
+// images in target order, objects in target order, per target the top
+// n_top (-1: inst_count, 0: all) by stable descending score.
+std::vector<ErrorJob> ListErrorJobs(const DatasetData& data, const ResultsData& results, int n_top);
+
 // Computes the errors of the top estimates of every target against every GT
 // instance of the same object in the image. Runs in parallel; the result
 // does not depend on the number of threads.

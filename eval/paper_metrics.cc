@@ -15,6 +15,7 @@
 #include "dataset/numeric.h"
 #include "dataset/progress.h"
 #include "eval/error_records.h"
+#include "eval/errors_stage.h"
 #include "eval/scores_stage.h"
 #include "metrics/pose_error.h"
 
@@ -40,37 +41,16 @@ struct EstErrors {
   std::vector<PairErrors> pairs;
 };
 
-struct Job {
-  int scene_id, im_id, obj_id;
-  int est_index;
-  int est_id;
-};
-
 // Per target the top inst_count estimates (stable by score), in bop_toolkit's
 // processing order (as ComputeErrors with n_top = -1); ADD and ADI against
 // every GT of the object, without the precheck (the flag records it).
 std::vector<EstErrors> ComputeRawErrors(const DatasetData& data, const ResultsData& results,
                                         bool quiet) {
-  std::vector<Job> jobs;
-  for (const SceneTargets& st : data.targets) {
-    for (const ImageTargets& it : st.images) {
-      for (const Target& t : it.objects) {
-        auto g = results.groups.find({st.scene_id, it.im_id, t.obj_id});
-        if (g == results.groups.end()) continue;
-        std::vector<int> order(g->second.size());
-        std::iota(order.begin(), order.end(), 0);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-          return results.estimates[g->second[a]].score > results.estimates[g->second[b]].score;
-        });
-        for (int i = 0; i < static_cast<int>(order.size()) && i < t.inst_count; ++i)
-          jobs.push_back({st.scene_id, it.im_id, t.obj_id, g->second[order[i]], order[i]});
-      }
-    }
-  }
+  const std::vector<ErrorJob> jobs = ListErrorJobs(data, results, -1);
   std::vector<EstErrors> out(jobs.size());
   Progress progress("paper add/adi", static_cast<long>(jobs.size()), quiet);
   tbb::parallel_for(size_t(0), jobs.size(), [&](size_t ji) {
-    const Job& j = jobs[ji];
+    const ErrorJob& j = jobs[ji];
     const Estimate& est = results.estimates[j.est_index];
     const SceneData& sd = data.scenes.at(j.scene_id);
     const auto& im_gt = sd.gt.at(j.im_id);
