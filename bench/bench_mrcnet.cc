@@ -4,6 +4,9 @@
 //
 //   bench_mrcnet [--model DIR] [--datasets-path DIR --dataset NAME --detections FILE]
 //                [--rounds N] [--threads N] [--widths fixture|official] [--no-torch]
+//                [--backend opencv|torch]
+// --backend torch: the libtorch backend on the model's TorchScript traces (export_mrcnet.py
+// --torchscript; needs a build with -DBOPEVAL_WITH_TORCH=ON).
 // Defaults: the committed fixture (reduced widths, tests/data/mrcnet_fixture).
 #include <fmt/format.h>
 
@@ -28,6 +31,7 @@ int main(int argc, char** argv) {
   std::string dataset = "lmo";
   std::string detections = (fixture / "detections.json").string();
   std::string widths = "fixture";
+  std::string backend = "opencv";
   int rounds = 3, threads = 0, max_detections = 2;
   bool no_torch = false;
   CLI::App app{"MRC-Net runner CPU benchmark"};
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "OpenCV / torch threads (0 = default)");
   app.add_option("--widths", widths, "Widths of the PyTorch twin: fixture|official")
       ->capture_default_str();
+  app.add_option("--backend", backend, "opencv (ONNX, OpenCV dnn) | torch (TorchScript, libtorch)")
+      ->capture_default_str();
   app.add_flag("--no-torch", no_torch, "Skip the PyTorch measurement");
   CLI11_PARSE(app, argc, argv);
 
@@ -48,15 +54,17 @@ int main(int argc, char** argv) {
     const BopPaths paths(datasets_path, params);
     std::vector<Detection> dets = LoadDetections(detections);
     if (static_cast<int>(dets.size()) > max_detections) dets.resize(max_detections);
-    std::printf("model %s, %zu detections, %d rounds (min), threads %d\n", model.c_str(),
-                dets.size(), rounds, threads);
+    const MrcNetBackend be = ParseMrcNetBackend(backend);
+    std::printf("model %s, %zu detections, %d rounds (min), threads %d, backend %s\n",
+                model.c_str(), dets.size(), rounds, threads, backend.c_str());
     std::printf("%-8s %10s %10s %10s %10s %10s\n", "TTA", "prep ms", "stage1 ms", "render ms",
                 "stage2 ms", "total ms");
     int num_rot = 0;
     for (bool tta : {false, true}) {
       MrcNetRunner runner;
-      runner.Load(model, datasets_path / std::filesystem::path(params.folder),
-                  MrcNetOptions{tta, std::nullopt, threads});
+      MrcNetOptions options{tta, std::nullopt, threads};
+      options.backend = be;
+      runner.Load(model, datasets_path / std::filesystem::path(params.folder), options);
       num_rot = runner.model_info().num_rotation_bins;
       double best[5];
       std::fill(best, best + 5, std::numeric_limits<double>::infinity());
@@ -78,9 +86,10 @@ int main(int argc, char** argv) {
         if (r == 0) continue;
         for (int i = 0; i < 5; ++i) best[i] = std::min(best[i], sum[i] / dets.size());
       }
-      std::printf("%-8s %10.1f %10.1f %10.1f %10.1f %10.1f   (OpenCV dnn, per detection)\n",
+      std::printf("%-8s %10.1f %10.1f %10.1f %10.1f %10.1f   (%s, per detection)\n",
                   tta ? "on (4)" : "off (1)", best[0] * 1e3, best[1] * 1e3, best[2] * 1e3,
-                  best[3] * 1e3, best[4] * 1e3);
+                  best[3] * 1e3, best[4] * 1e3,
+                  be == MrcNetBackend::kTorch ? "libtorch" : "OpenCV dnn");
     }
     if (no_torch) return 0;
     const std::string script =

@@ -9,6 +9,26 @@ target_link_libraries(bopeval_model_runner
   PRIVATE opencv::dnn opencv::imgproc opencv::imgcodecs opencv::core fmt::fmt TBB::tbb
           ${CMAKE_DL_LIBS})
 
+# Optional libtorch backend (`--option backend=torch`, TorchScript traces written by
+# export_mrcnet.py --torchscript). Off by default; CI builds without it.
+option(BOPEVAL_WITH_TORCH "libtorch backend for the MRC-Net runner" OFF)
+set(BOPEVAL_HAVE_TORCH OFF)
+if(BOPEVAL_WITH_TORCH)
+  # Debian's libtorch-dev: /usr/lib/<triplet>/cmake/Torch/TorchConfig.cmake.
+  find_package(Torch QUIET)
+  if(Torch_FOUND OR TORCH_FOUND)
+    set(BOPEVAL_HAVE_TORCH ON)
+    message(STATUS "MRC-Net runner: libtorch backend ON (${TORCH_INSTALL_PREFIX})")
+    target_sources(bopeval_model_runner PRIVATE torch_backend.cc)
+    target_compile_definitions(bopeval_model_runner PRIVATE BOPEVAL_HAVE_TORCH=1)
+    target_link_libraries(bopeval_model_runner PRIVATE ${TORCH_LIBRARIES})
+  else()
+    message(WARNING "BOPEVAL_WITH_TORCH is ON but libtorch was not found: the MRC-Net runner "
+                    "is built without the torch backend (apt-get install libtorch-dev)")
+  endif()
+endif()
+set(BOPEVAL_HAVE_TORCH ${BOPEVAL_HAVE_TORCH} PARENT_SCOPE)
+
 # The ablation driver (`bopeval ablate`): runs, scores and reports variants. A library of its
 # own so that bopeval_model_runner depends on neither the evaluation nor the reports.
 add_library(bopeval_ablation ablation.cc)

@@ -8,6 +8,9 @@
 
 #include "dataset/input_error.h"
 #include "dataset/json_io.h"
+#ifdef BOPEVAL_HAVE_TORCH
+#include "model_runner/torch_backend.h"
+#endif
 
 namespace bopeval {
 
@@ -77,6 +80,15 @@ MrcNetModelInfo LoadMrcNetModelInfo(const std::filesystem::path& dir) {
         JsonInt(JsonMember(objs[i], "decoder_index", file, ctx), file, ctx + ".decoder_index");
     m.decoder_index[obj] = idx;
   }
+  if (j.contains("torchscript")) {
+    const Json& ts = j["torchscript"];
+    if (!ts.is_array()) throw InputError(file, 0, "torchscript", "expected a list of file names");
+    for (size_t i = 0; i < ts.size(); ++i) {
+      if (!ts[i].is_string())
+        throw InputError(file, 0, fmt::format("torchscript[{}]", i), "expected a string");
+      m.torchscript_files.push_back(ts[i].get<std::string>());
+    }
+  }
   // K must be a HEALPix x Hopf grid size: checked by the caller (So3Grid::NsideForBins).
   return m;
 }
@@ -85,9 +97,51 @@ struct Stage1Output::Blobs {
   cv::Mat x4, x8, x16;
 };
 
+MrcNetBackend ParseMrcNetBackend(const std::string& name) {
+  if (name == "opencv") return MrcNetBackend::kOpenCv;
+  if (name == "torch") return MrcNetBackend::kTorch;
+  throw InputError("", 0, "backend", "expected opencv or torch, got " + name);
+}
+
+bool MrcNetTorchBackendAvailable() {
+#ifdef BOPEVAL_HAVE_TORCH
+  return true;
+#else
+  return false;
+#endif
+}
+
 struct MrcNetNetworks::Impl {
   int threads = 0;
+  MrcNetBackend backend = MrcNetBackend::kOpenCv;
   std::map<std::string, cv::dnn::Net> nets;  // by file name
+#ifdef BOPEVAL_HAVE_TORCH
+  std::map<std::string, std::unique_ptr<TorchNet>> torch_nets;  // by file name
+
+  TorchNet& GetTorch(const std::filesystem::path& onnx_path) {
+    std::filesystem::path path = onnx_path;
+    path.replace_extension(".pt");
+    const std::string key = path.filename().string();
+    auto it = torch_nets.find(key);
+    if (it != torch_nets.end()) return *it->second;
+    return *torch_nets.emplace(key, std::make_unique<TorchNet>(path)).first->second;
+  }
+#endif
+
+  // Loads the graph of onnx_path (its .pt twin with the torch backend).
+  void Load(const std::filesystem::path& onnx_path) {
+#ifdef BOPEVAL_HAVE_TORCH
+    if (backend == MrcNetBackend::kTorch) {
+      GetTorch(onnx_path);
+      return;
+    }
+#endif
+    Get(onnx_path);
+  }
+
+  std::vector<cv::Mat> Run(const std::filesystem::path& onnx_path,
+                           const std::vector<std::pair<std::string, cv::Mat>>& inputs,
+                           const std::vector<std::string>& outputs);
 
   cv::dnn::Net& Get(const std::filesystem::path& path) {
     const std::string key = path.filename().string();
@@ -109,9 +163,26 @@ struct MrcNetNetworks::Impl {
   }
 };
 
-MrcNetNetworks::MrcNetNetworks(MrcNetModelInfo info, int threads)
+MrcNetNetworks::MrcNetNetworks(MrcNetModelInfo info, int threads, MrcNetBackend backend)
     : info_(std::move(info)), impl_(std::make_unique<Impl>()) {
   impl_->threads = threads;
+  impl_->backend = backend;
+  if (backend == MrcNetBackend::kTorch) {
+    const std::string file = info_.json_path.string();
+    if (!MrcNetTorchBackendAvailable())
+      throw InputError(file, 0, "backend",
+                       "backend torch: this bopeval was built without libtorch (configure "
+                       "with -DBOPEVAL_WITH_TORCH=ON and Debian's libtorch-dev installed)");
+    if (info_.layout != "split")
+      throw InputError(file, 0, "layout", "backend torch runs the split layout only");
+    if (info_.torchscript_files.empty())
+      throw InputError(file, 0, "torchscript",
+                       "backend torch needs the TorchScript traces (export with "
+                       "export_mrcnet.py --torchscript)");
+#ifdef BOPEVAL_HAVE_TORCH
+    SetTorchThreads(threads);
+#endif
+  }
   if (threads > 0) cv::setNumThreads(threads);
 }
 
@@ -159,16 +230,32 @@ std::string ObjFile(const char* stem, int obj, int n) {
 
 }  // namespace
 
+std::vector<cv::Mat> MrcNetNetworks::Impl::Run(
+    const std::filesystem::path& onnx_path,
+    const std::vector<std::pair<std::string, cv::Mat>>& inputs,
+    const std::vector<std::string>& outputs) {
+#ifdef BOPEVAL_HAVE_TORCH
+  if (backend == MrcNetBackend::kTorch) {
+    // Split graphs: the inputs are in the traced modules' argument order and the outputs
+    // read are the first ones of each module's tuple.
+    std::vector<cv::Mat> in;
+    for (const auto& p : inputs) in.push_back(p.second);
+    return GetTorch(onnx_path).Forward(in, outputs.size());
+  }
+#endif
+  return Forward(Get(onnx_path), onnx_path, inputs, outputs);
+}
+
 void MrcNetNetworks::Preload(int obj_id, int n) {
   const auto& d = info_.dir;
   if (info_.layout == "monolithic") {
     impl_->Get(d / ObjFile("stage1", obj_id, n));
     impl_->Get(d / ObjFile("stage2", obj_id, n));
   } else {
-    impl_->Get(d / fmt::format("encoder_b{}.onnx", n));
-    impl_->Get(d / ObjFile("decoder", obj_id, n));
-    impl_->Get(d / fmt::format("heads1_b{}.onnx", n));
-    impl_->Get(d / fmt::format("stage2_b{}.onnx", n));
+    impl_->Load(d / fmt::format("encoder_b{}.onnx", n));
+    impl_->Load(d / ObjFile("decoder", obj_id, n));
+    impl_->Load(d / fmt::format("heads1_b{}.onnx", n));
+    impl_->Load(d / fmt::format("stage2_b{}.onnx", n));
   }
 }
 
@@ -180,18 +267,17 @@ Stage1Output MrcNetNetworks::Stage1(int obj_id, int n, const std::vector<float>&
   std::filesystem::path heads_file;
   if (info_.layout == "monolithic") {
     heads_file = info_.dir / ObjFile("stage1", obj_id, n);
-    o = Forward(impl_->Get(heads_file), heads_file, {{"img4", img}, {"fov", f}},
-                {"rot_logits", "z_logits", "xy_logits", "feat_x4", "feat_x8", "feat_x16"});
+    o = impl_->Run(heads_file, {{"img4", img}, {"fov", f}},
+                   {"rot_logits", "z_logits", "xy_logits", "feat_x4", "feat_x8", "feat_x16"});
   } else {
     const auto enc_file = info_.dir / fmt::format("encoder_b{}.onnx", n);
     const auto dec_file = info_.dir / ObjFile("decoder", obj_id, n);
     heads_file = info_.dir / fmt::format("heads1_b{}.onnx", n);
-    auto enc =
-        Forward(impl_->Get(enc_file), enc_file, {{"img4", img}}, {"enc_x4", "enc_x8", "enc_x16"});
-    auto dec = Forward(impl_->Get(dec_file), dec_file,
-                       {{"enc_x4", enc[0]}, {"enc_x8", enc[1]}, {"enc_x16", enc[2]}}, {"feat_x4"});
-    auto heads = Forward(impl_->Get(heads_file), heads_file, {{"feat_x4", dec[0]}, {"fov", f}},
-                         {"rot_logits", "z_logits", "xy_logits", "feat_x8", "feat_x16"});
+    auto enc = impl_->Run(enc_file, {{"img4", img}}, {"enc_x4", "enc_x8", "enc_x16"});
+    auto dec = impl_->Run(dec_file, {{"enc_x4", enc[0]}, {"enc_x8", enc[1]}, {"enc_x16", enc[2]}},
+                          {"feat_x4"});
+    auto heads = impl_->Run(heads_file, {{"feat_x4", dec[0]}, {"fov", f}},
+                            {"rot_logits", "z_logits", "xy_logits", "feat_x8", "feat_x16"});
     o = {heads[0], heads[1], heads[2], dec[0], heads[3], heads[4]};
   }
   const size_t cells = static_cast<size_t>(info_.xy_cells) * info_.xy_cells;
@@ -226,25 +312,24 @@ Stage2Output MrcNetNetworks::Stage2(int obj_id, int n, const Stage1Output& s1,
   std::filesystem::path file;
   if (info_.layout == "monolithic") {
     file = info_.dir / ObjFile("stage2", obj_id, n);
-    o = Forward(
-        impl_->Get(file), file,
+    o = impl_->Run(
+        file,
         {{"feat_x4", F.x4}, {"feat_x8", F.x8}, {"feat_x16", F.x16}, {"render4", r}, {"fov2", f}},
         {"rot6d_res", "z_res", "xy_res"});
   } else {
     const auto enc_file = info_.dir / fmt::format("encoder_b{}.onnx", n);
     const auto dec_file = info_.dir / ObjFile("decoder", obj_id, n);
     file = info_.dir / fmt::format("stage2_b{}.onnx", n);
-    auto enc =
-        Forward(impl_->Get(enc_file), enc_file, {{"img4", r}}, {"enc_x4", "enc_x8", "enc_x16"});
-    auto dec = Forward(impl_->Get(dec_file), dec_file,
-                       {{"enc_x4", enc[0]}, {"enc_x8", enc[1]}, {"enc_x16", enc[2]}}, {"feat_x4"});
-    o = Forward(impl_->Get(file), file,
-                {{"feat_x4", F.x4},
-                 {"feat_x8", F.x8},
-                 {"feat_x16", F.x16},
-                 {"synt_x4", dec[0]},
-                 {"fov2", f}},
-                {"rot6d_res", "z_res", "xy_res"});
+    auto enc = impl_->Run(enc_file, {{"img4", r}}, {"enc_x4", "enc_x8", "enc_x16"});
+    auto dec = impl_->Run(dec_file, {{"enc_x4", enc[0]}, {"enc_x8", enc[1]}, {"enc_x16", enc[2]}},
+                          {"feat_x4"});
+    o = impl_->Run(file,
+                   {{"feat_x4", F.x4},
+                    {"feat_x8", F.x8},
+                    {"feat_x16", F.x16},
+                    {"synt_x4", dec[0]},
+                    {"fov2", f}},
+                   {"rot6d_res", "z_res", "xy_res"});
   }
   if (o[0].total() != 6u * n || o[1].total() != 1u * n || o[2].total() != 2u * n)
     throw InputError(file.string(), 0, "",

@@ -8,6 +8,8 @@
 //   "objects": [{"obj_id": 1, "decoder_index": 0}, ...]}
 // Files, N = batch size: monolithic: stage1_obj{obj:06d}_b{N}.onnx, stage2_obj{obj:06d}_b{N}.onnx;
 // split: encoder_b{N}.onnx, decoder_obj{obj:06d}_b{N}.onnx, heads1_b{N}.onnx, stage2_b{N}.onnx.
+// Optional "torchscript": [file names]: TorchScript traces of the split graphs (same stems,
+// .pt), run through libtorch with backend torch (only when built with BOPEVAL_WITH_TORCH).
 #pragma once
 
 #include <filesystem>
@@ -34,7 +36,8 @@ struct MrcNetModelInfo {
   std::vector<int> batch_sizes;
   FovMode fov_mode = FovMode::kOfficial;
   std::string mesh_folder = "models";
-  std::map<int, int> decoder_index;  // obj_id -> decoder index
+  std::map<int, int> decoder_index;            // obj_id -> decoder index
+  std::vector<std::string> torchscript_files;  // "torchscript" (optional)
 
   bool HasBatch(int n) const;
 };
@@ -56,10 +59,21 @@ struct Stage2Output {
   std::vector<float> xy_res;  // N x 2
 };
 
-// The ONNX graphs of one model folder, loaded on first use (per object and batch size).
+enum class MrcNetBackend { kOpenCv, kTorch };
+
+// "opencv" | "torch"; throws InputError (field "backend") for anything else.
+MrcNetBackend ParseMrcNetBackend(const std::string& name);
+// Whether this build has the libtorch backend (BOPEVAL_WITH_TORCH and libtorch found).
+bool MrcNetTorchBackendAvailable();
+
+// The ONNX graphs (or, with MrcNetBackend::kTorch, the TorchScript traces) of one model
+// folder, loaded on first use (per object and batch size).
 class MrcNetNetworks {
  public:
-  explicit MrcNetNetworks(MrcNetModelInfo info, int threads = 0);
+  // Throws InputError for kTorch when this build has no libtorch, the layout is not split or
+  // model.json has no "torchscript" list.
+  explicit MrcNetNetworks(MrcNetModelInfo info, int threads = 0,
+                          MrcNetBackend backend = MrcNetBackend::kOpenCv);
   ~MrcNetNetworks();
   MrcNetNetworks(const MrcNetNetworks&) = delete;
   MrcNetNetworks& operator=(const MrcNetNetworks&) = delete;

@@ -70,7 +70,7 @@ void MrcNetRunner::Load(const std::filesystem::path& model_dir,
                      fmt::format("TTA {} needs batch size {}; export it with --batch-sizes",
                                  options.tta ? "on" : "off", n));
   fov_mode_ = options.fov_mode.value_or(info.fov_mode);
-  nets_ = std::make_unique<MrcNetNetworks>(std::move(info), options.threads);
+  nets_ = std::make_unique<MrcNetNetworks>(std::move(info), options.threads, options.backend);
 }
 
 void MrcNetRunner::Configure(const RunnerConfig& config) {
@@ -86,6 +86,18 @@ void MrcNetRunner::Configure(const RunnerConfig& config) {
       o.fov_mode = FovMode::kTraining;
     else
       throw std::invalid_argument("runner mrcnet: fov_mode must be official or training");
+  }
+  if (auto it = config.options.find("backend"); it != config.options.end()) {
+    if (it->second == "opencv")
+      o.backend = MrcNetBackend::kOpenCv;
+    else if (it->second == "torch")
+      o.backend = MrcNetBackend::kTorch;
+    else
+      throw std::invalid_argument("runner mrcnet: backend must be opencv or torch");
+    if (o.backend == MrcNetBackend::kTorch && !MrcNetTorchBackendAvailable())
+      throw std::invalid_argument(
+          "runner mrcnet: backend=torch needs a bopeval built with libtorch "
+          "(cmake -DBOPEVAL_WITH_TORCH=ON, Debian's libtorch-dev installed)");
   }
   Load(config.model, config.dataset_dir, o);
   const MrcNetModelInfo& info = nets_->info();

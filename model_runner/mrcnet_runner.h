@@ -27,7 +27,9 @@ struct MrcNetOptions {
   bool tta = true;
   // Empty: model.json's fov_mode (official unless the export says otherwise).
   std::optional<FovMode> fov_mode;
-  int threads = 0;  // OpenCV threads; 0 = OpenCV's default
+  int threads = 0;  // OpenCV (or libtorch) threads; 0 = the library's default
+  // backend=opencv|torch: OpenCV dnn on the ONNX graphs, or libtorch on the TorchScript traces.
+  MrcNetBackend backend = MrcNetBackend::kOpenCv;
 };
 
 // Everything computed for one crop (for tests and diagnostics).
@@ -68,9 +70,10 @@ class MrcNetRunner : public PoseRunner {
   ~MrcNetRunner() override;
 
   // config.model: the export folder (model.json); config.tta; options: fov_mode=official|
-  // training. Meshes: <dataset_dir>/<mesh_folder>/obj_XXXXXX.ply. Throws InputError when the
-  // model folder, model.json or a mesh is bad, and for detections of objects the model does not
-  // have.
+  // training, backend=opencv|torch (torch: libtorch on the TorchScript traces; needs a build
+  // with BOPEVAL_WITH_TORCH). Meshes: <dataset_dir>/<mesh_folder>/obj_XXXXXX.ply. Throws
+  // InputError when the model folder, model.json or a mesh is bad, and for detections of
+  // objects the model does not have.
   void Configure(const RunnerConfig& config) override;
   // Reads the image (rgb PNG, or gray TIFF as 3 channels) and runs every detection.
   ImageResult Run(const ImageRequest& request) override;

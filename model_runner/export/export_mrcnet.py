@@ -6,6 +6,13 @@ Official checkpoint:
       [--layout split|monolithic|both] [--batch-sizes 1,4] [--objects 1,5] [--opset 11]
   The state_dict checkpoint['network'] (or the file itself when it is a state_dict) is loaded
   with strict=True. Writes the ONNX files and model.json (see README of model_runner).
+  --torchscript (split layout): also writes TorchScript traces (torch.jit.trace, frozen) of
+  the same split modules, encoder_b{N}.pt, decoder_obj{obj}_b{N}.pt, heads1_b{N}.pt,
+  stage2_b{N}.pt, listed in model.json under "torchscript" (the runner's backend=torch).
+
+TorchScript traces of the test fixture network (rebuilt from the seed in expected.json):
+  export_mrcnet.py --fixture-torchscript tests/data/mrcnet_fixture_torchscript \
+      [--fixture-from tests/data/mrcnet_fixture]
 
 Test fixture (reduced widths, random weights, a few MB):
   export_mrcnet.py --fixture tests/data/mrcnet_fixture
@@ -30,7 +37,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mrcnet_net import (MRCNet, Widths, Flags, Stage1, Stage2, Encoder, Decoder, Heads1,  # noqa
-                        Trunk2)
+                        Trunk2, CondConv)
 import reference as ref  # noqa
 
 STAGE1_IN = ['img4', 'fov']
@@ -56,6 +63,37 @@ def export(module, inputs, names_in, names_out, path, opset):
     fold_identity_initializers(path)
     import onnx
     onnx.checker.check_model(onnx.load(path))
+
+
+def trace(module, inputs, path):
+    """TorchScript trace of module (the PyTorch forward, not the ONNX-safe one), frozen so
+    that a decoder keeps only its object's CondConv weights. Returns the file name."""
+    Flags.onnx_safe = False
+    module = module.eval()
+    with torch.no_grad():
+        tr = torch.jit.trace(module, tuple(inputs), check_trace=False)
+        tr = torch.jit.freeze(tr.eval())
+        ref_out = module(*inputs)
+        got = tr(*inputs)
+    for a, b in zip(ref_out if isinstance(ref_out, tuple) else (ref_out,),
+                    got if isinstance(got, tuple) else (got,)):
+        if not torch.allclose(a, b, rtol=1e-4, atol=1e-4):
+            raise RuntimeError(f'{path}: the trace does not reproduce the module')
+    torch.jit.save(tr, path)
+    return os.path.basename(path)
+
+
+def single_object_decoder(net, idx):
+    """Decoder(net, idx) on a copy of the backbone whose CondConv layers keep only object idx's
+    weights (a trace would otherwise hold every object's)."""
+    import copy
+    holder = torch.nn.Module()
+    holder.backbone = copy.deepcopy(net.backbone)
+    for m in holder.backbone.modules():
+        if isinstance(m, CondConv):
+            m.weights = torch.nn.Parameter(m.weights.data[idx:idx + 1].clone())
+            m.bias = torch.nn.Parameter(m.bias.data[idx:idx + 1].clone())
+    return Decoder(holder, 0)
 
 
 def fold_identity_initializers(path):
@@ -93,9 +131,10 @@ def rand(shape, gen):
 
 
 def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extra=None,
-               layout_objects=None, layout_batches=None):
+               layout_objects=None, layout_batches=None, torchscript=False, onnx=True):
     """Writes <out>/<layout>/... ONNX files and model.json per layout (objects per layout:
-    layout_objects[layout], default objects)."""
+    layout_objects[layout], default objects). torchscript: also the TorchScript traces of the
+    split layout (model.json "torchscript"); onnx=False: the traces only."""
     all_objects = objects
     wd = net.widths
     obj_list = ref.object_list(dataset)
@@ -106,25 +145,39 @@ def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extr
         batches = (layout_batches or {}).get(layout, batch_sizes)
         d = os.path.join(out_dir, layout) if len(layouts) > 1 else out_dir
         os.makedirs(d, exist_ok=True)
+        ts = torchscript and layout == 'split'
+        ts_files = []
         for n in batches:
             sh = shapes(wd, n)
             img4, fov = rand(sh['img4'], gen), rand(sh['fov'], gen)
             f4, f8, f16 = rand(sh['feat_x4'], gen), rand(sh['feat_x8'], gen), rand(
                 sh['feat_x16'], gen)
             if layout == 'split':
-                export(Encoder(net), [img4], ['img4'], ENC_OUT,
-                       os.path.join(d, f'encoder_b{n}.onnx'), opset)
-                export(Heads1(net), [f4, fov], ['feat_x4', 'fov'], HEADS1_OUT,
-                       os.path.join(d, f'heads1_b{n}.onnx'), opset)
-                export(Trunk2(net), [f4, f8, f16, f4.clone(), fov], TRUNK2_IN, STAGE2_OUT,
-                       os.path.join(d, f'stage2_b{n}.onnx'), opset)
+                if onnx:
+                    export(Encoder(net), [img4], ['img4'], ENC_OUT,
+                           os.path.join(d, f'encoder_b{n}.onnx'), opset)
+                    export(Heads1(net), [f4, fov], ['feat_x4', 'fov'], HEADS1_OUT,
+                           os.path.join(d, f'heads1_b{n}.onnx'), opset)
+                    export(Trunk2(net), [f4, f8, f16, f4.clone(), fov], TRUNK2_IN, STAGE2_OUT,
+                           os.path.join(d, f'stage2_b{n}.onnx'), opset)
+                if ts:
+                    ts_files.append(trace(Encoder(net), [img4],
+                                          os.path.join(d, f'encoder_b{n}.pt')))
+                    ts_files.append(trace(Heads1(net), [f4, fov],
+                                          os.path.join(d, f'heads1_b{n}.pt')))
+                    ts_files.append(trace(Trunk2(net), [f4, f8, f16, f4.clone(), fov],
+                                          os.path.join(d, f'stage2_b{n}.pt')))
             for obj in objects:
                 idx = obj_list.index(obj)
                 if layout == 'split':
                     e4, e8, e16 = (rand(sh['enc_x4'], gen), rand(sh['enc_x8'], gen),
                                    rand(sh['enc_x16'], gen))
-                    export(Decoder(net, idx), [e4, e8, e16], ENC_OUT, DEC_OUT,
-                           os.path.join(d, f'decoder_obj{obj:06d}_b{n}.onnx'), opset)
+                    if onnx:
+                        export(Decoder(net, idx), [e4, e8, e16], ENC_OUT, DEC_OUT,
+                               os.path.join(d, f'decoder_obj{obj:06d}_b{n}.onnx'), opset)
+                    if ts:
+                        ts_files.append(trace(single_object_decoder(net, idx), [e4, e8, e16],
+                                              os.path.join(d, f'decoder_obj{obj:06d}_b{n}.pt')))
                 else:
                     export(Stage1(net, idx), [img4, fov], STAGE1_IN, STAGE1_OUT,
                            os.path.join(d, f'stage1_obj{obj:06d}_b{n}.onnx'), opset)
@@ -137,6 +190,8 @@ def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extr
                     batch_sizes=list(batches), fov_mode='official',
                     mesh_folder='models_cad' if dataset == 'tless' else 'models',
                     objects=[dict(obj_id=o, decoder_index=obj_list.index(o)) for o in objects])
+        if ts:
+            meta['torchscript'] = ts_files
         if extra:
             meta.update(extra)
         with open(os.path.join(d, 'model.json'), 'w') as f:
@@ -228,6 +283,34 @@ def bias_window_2d(linear, row, col, width, height):
         linear.bias += (height * torch.exp(-((r - row) ** 2 + (c - col) ** 2) / width ** 2)).float()
 
 
+def fixture_net(seed, n_decoders):
+    """The fixture network of one seed (depends on nothing else)."""
+    torch.manual_seed(seed)
+    wd = Widths.fixture(n_decoders, n_rot=576)
+    net = MRCNet(wd).eval()
+    with torch.no_grad():
+        for p in net.parameters():  # perturb norms away from identity
+            if p.dim() == 1 and p.numel() > 1:
+                p.add_(0.1 * torch.randn_like(p))
+    bias_window(net.classifier.depth_clf.linear2, 300, 40, 3.0)
+    bias_window_2d(net.classifier.trans_clf.linear2, 32, 32, 6, 3.0)
+    return net
+
+
+def fixture_torchscript(out, src):
+    """TorchScript traces (split layout, objects and batch sizes of src/split/model.json) of
+    the fixture network, rebuilt from the seed in src/expected.json; model.json only lists the
+    traces (no ONNX files in out)."""
+    with open(os.path.join(src, 'expected.json')) as f:
+        seed = json.load(f)['seed']
+    with open(os.path.join(src, 'split', 'model.json')) as f:
+        meta = json.load(f)
+    net = fixture_net(seed, len(ref.object_list(meta['dataset'])))
+    objects = [o['obj_id'] for o in meta['objects']]
+    export_all(net, meta['dataset'], objects, out, ['split'], meta['batch_sizes'], 11,
+               extra=dict(fixture=True), torchscript=True, onnx=False)
+
+
 def fixture(out):
     dataset = 'lmo'
     objects = [1, 5]
@@ -263,15 +346,7 @@ def fixture(out):
 
     # Network: reduced widths, random weights, plausible depth/xy bins.
     for seed in range(100):
-        torch.manual_seed(seed)
-        wd = Widths.fixture(len(obj_list), n_rot=576)
-        net = MRCNet(wd).eval()
-        with torch.no_grad():
-            for p in net.parameters():  # perturb norms away from identity
-                if p.dim() == 1 and p.numel() > 1:
-                    p.add_(0.1 * torch.randn_like(p))
-        bias_window(net.classifier.depth_clf.linear2, 300, 40, 3.0)
-        bias_window_2d(net.classifier.trans_clf.linear2, 32, 32, 6, 3.0)
+        net = fixture_net(seed, len(obj_list))
         cases, logits_all, ok = [], [], True
         for di, det in enumerate(dets):
             V, F = meshes[det['category_id']]
@@ -395,9 +470,19 @@ def main():
     ap.add_argument('--objects', default='', help='comma-separated obj_ids (default: all)')
     ap.add_argument('--num-rotation-bins', type=int, default=4608)
     ap.add_argument('--opset', type=int, default=11)
+    ap.add_argument('--torchscript', action='store_true',
+                    help='also write TorchScript traces of the split layout')
     ap.add_argument('--fixture', metavar='DIR')
+    ap.add_argument('--fixture-torchscript', metavar='DIR')
+    ap.add_argument('--fixture-from', metavar='DIR',
+                    default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                         '../../tests/data/mrcnet_fixture'))
     ap.add_argument('--fixture-synth', metavar='DIR')
     a = ap.parse_args()
+    if a.fixture_torchscript:
+        os.makedirs(a.fixture_torchscript, exist_ok=True)
+        fixture_torchscript(a.fixture_torchscript, a.fixture_from)
+        return
     if a.fixture_synth:
         os.makedirs(a.fixture_synth, exist_ok=True)
         fixture_synth(a.fixture_synth)
@@ -417,7 +502,8 @@ def main():
     load_checkpoint(net, a.checkpoint)
     layouts = ['monolithic', 'split'] if a.layout == 'both' else [a.layout]
     bs = [int(v) for v in a.batch_sizes.split(',')]
-    written = export_all(net, a.dataset, objects, a.out, layouts, bs, a.opset)
+    written = export_all(net, a.dataset, objects, a.out, layouts, bs, a.opset,
+                         torchscript=a.torchscript)
     for k, v in written.items():
         print(f'{k}: {v}/model.json')
 

@@ -23,3 +23,12 @@ bopeval_add_test(mrcnet_synth_test
   SOURCES mrcnet_synth_test.cc
   LIBS bopeval_dataset fmt::fmt)
 add_dependencies(mrcnet_synth_test bopeval)
+
+# The libtorch backend against the fixture's expected outputs (TorchScript traces of the
+# fixture network: tests/data/mrcnet_fixture_torchscript). Only with -DBOPEVAL_WITH_TORCH=ON
+# and libtorch found.
+if(BOPEVAL_HAVE_TORCH)
+  bopeval_add_test(torch_backend_test
+    SOURCES torch_backend_test.cc
+    LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
+endif()
