@@ -34,7 +34,7 @@ std::vector<int> ScenesFromFolders(const std::filesystem::path& split_path) {
 }  // namespace
 
 std::vector<std::string> KnownDatasetNames() {
-  return {"lm",    "lmo", "tless", "tudl", "tyol", "ruapc",  "icmi",  "icbin",
+  return {"lm",    "lmo", "tless", "tudl", "tyol", "ruapc",  "icmi",   "icbin",
           "itodd", "hb",  "hbs",   "ycbv", "hope", "hopev2", "handal", "synth"};
 }
 
