@@ -11,11 +11,6 @@
 namespace bopeval {
 namespace {
 
-struct PendingFile {
-  std::filesystem::path path;
-  std::string text;
-};
-
 double ResolveVsdDelta(const DatasetData& data, const EvalOptions& opt) {
   if (opt.vsd_delta) return *opt.vsd_delta;
   if (data.params.vsd_delta) return *data.params.vsd_delta;
@@ -38,10 +33,9 @@ DatasetData LoadForResults(const ResultFileName& name, const EvalOptions& opt, b
 }
 
 // Scores one error set for all its thresholds; queues the matches/scores files.
-ErrorTypeScores ScoreErrorSet(const std::vector<std::pair<std::filesystem::path, ErrorSet>>& dirs,
-                              ErrorType type, const std::vector<double>& taus,
-                              const DatasetData& data, const EvalOptions& opt,
-                              std::vector<PendingFile>* files) {
+ErrorTypeScores ScoreErrorSet(const std::vector<ErrorFolder>& folders, ErrorType type,
+                              const std::vector<double>& taus, const DatasetData& data,
+                              const EvalOptions& opt, std::vector<OutputFile>* files) {
   ErrorTypeScores ts;
   ts.type = type;
   ts.taus = taus;
@@ -50,7 +44,7 @@ ErrorTypeScores ScoreErrorSet(const std::vector<std::pair<std::filesystem::path,
   so.visib_gt_min = opt.visib_gt_min;
   so.n_top = opt.n_top;
   const GtValidity valid = ComputeGtValidity(data, so);
-  for (const auto& [dir, set] : dirs) {
+  for (const auto& [dir, set] : folders) {
     const ErrorSet norm = NormalizedErrors(set, data);
     for (double th : ts.thresholds) {
       const std::vector<MatchRecord> matches = MatchErrors(norm, data, valid, {th}, opt.n_top);
@@ -67,17 +61,26 @@ ErrorTypeScores ScoreErrorSet(const std::vector<std::pair<std::filesystem::path,
   return ts;
 }
 
-// Splits a VSD error set (10 values per GT) into one set per tau.
-ErrorSet TauSlice(const ErrorSet& set, size_t ti) {
-  ErrorSet out = set;
-  for (auto& [s, recs] : out.scenes)
-    for (ErrorRecord& r : recs)
-      for (GtError& g : r.errors) g.values = {g.values.at(ti)};
-  return out;
+// The errors of one type, with the renderer (made once, on first use) for VSD.
+ErrorSet ComputeTypeErrors(const DatasetData& data, const ResultsData& results, ErrorType type,
+                           const EvalOptions& opt, std::optional<Renderer>* renderer) {
+  ErrorsOptions eo;
+  eo.n_top = opt.n_top;
+  eo.quiet = opt.quiet;
+  if (type == ErrorType::kVsd) {
+    eo.vsd_delta = ResolveVsdDelta(data, opt);
+    if (!*renderer) {
+      renderer->emplace();
+      for (const auto& [id, m] : data.models) (*renderer)->AddModel(m);
+    }
+    eo.renderer = &**renderer;
+  }
+  return ComputeErrors(data, results, type, eo);
 }
 
-void WriteAll(const std::vector<PendingFile>& files) {
-  for (const PendingFile& f : files) WriteFileAtomic(f.path, f.text);
+// VSD's taus (its folders), empty for the other types.
+std::vector<double> TausOf(ErrorType type) {
+  return type == ErrorType::kVsd ? ErrorsOptions{}.vsd_taus : std::vector<double>{};
 }
 
 }  // namespace
@@ -139,28 +142,17 @@ std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& result
   const ResultsData results = LoadResults(results_csv, data, opt.csv);
   const std::filesystem::path result_dir = opt.out_dir / name.result_name;
   std::optional<Renderer> renderer;
-  std::vector<std::pair<ErrorSet, double>> sets;
+  std::vector<ErrorFolder> folders;  // all computed before anything is written
   for (ErrorType t : opt.errors) {
-    ErrorsOptions eo;
-    eo.n_top = opt.n_top;
-    eo.quiet = opt.quiet;
-    double delta = 0;
-    if (t == ErrorType::kVsd) {
-      delta = ResolveVsdDelta(data, opt);
-      eo.vsd_delta = delta;
-      if (!renderer) {
-        renderer.emplace();
-        for (const auto& [id, m] : data.models) renderer->AddModel(m);
-      }
-      eo.renderer = &*renderer;
-    }
-    sets.emplace_back(ComputeErrors(data, results, t, eo), delta);
+    const ErrorSet set = ComputeTypeErrors(data, results, t, opt, &renderer);
+    const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
+    for (ErrorFolder& f : SplitErrorFolders(set, result_dir, TausOf(t), delta))
+      folders.push_back(std::move(f));
   }
   std::vector<std::filesystem::path> dirs;
-  for (const auto& [set, delta] : sets) {
-    ErrorsOptions eo;
-    auto d = WriteErrorSet(set, result_dir, eo, delta);
-    dirs.insert(dirs.end(), d.begin(), d.end());
+  for (const ErrorFolder& f : folders) {
+    WriteOutputFiles(ErrorFolderFiles(f));
+    dirs.push_back(f.dir);
   }
   return dirs;
 }
@@ -174,45 +166,22 @@ EvalSummary RunEval(const std::filesystem::path& results_csv, const EvalOptions&
   summary.result_dir = opt.out_dir / name.result_name;
   summary.average_time_per_image = results.timing.average_per_image;
   std::optional<Renderer> renderer;
-  std::vector<PendingFile> files;
+  std::vector<OutputFile> files;
   for (ErrorType t : opt.errors) {
-    ErrorsOptions eo;
-    eo.n_top = opt.n_top;
-    eo.quiet = opt.quiet;
-    std::vector<std::pair<std::filesystem::path, ErrorSet>> dirs;
-    std::vector<double> taus;
-    if (t == ErrorType::kVsd) {
-      const double delta = ResolveVsdDelta(data, opt);
-      eo.vsd_delta = delta;
-      if (!renderer) {
-        renderer.emplace();
-        for (const auto& [id, m] : data.models) renderer->AddModel(m);
-      }
-      eo.renderer = &*renderer;
-      const ErrorSet set = ComputeErrors(data, results, t, eo);
-      taus = eo.vsd_taus;
-      for (size_t ti = 0; ti < taus.size(); ++ti) {
-        const auto dir = summary.result_dir / ErrorSignature(t, opt.n_top, delta, taus[ti]);
-        ErrorSet slice = TauSlice(set, ti);
-        for (int scene_id : slice.scene_order)
-          files.push_back({dir / fmt::format("errors_{:06d}.json", scene_id),
-                           ErrorFileText(slice.scenes.at(scene_id))});
-        dirs.emplace_back(dir, std::move(slice));
-      }
-    } else {
-      const ErrorSet set = ComputeErrors(data, results, t, eo);
-      const auto dir = summary.result_dir / ErrorSignature(t, opt.n_top);
-      for (int scene_id : set.scene_order)
-        files.push_back({dir / fmt::format("errors_{:06d}.json", scene_id),
-                         ErrorFileText(set.scenes.at(scene_id))});
-      dirs.emplace_back(dir, set);
+    const ErrorSet set = ComputeTypeErrors(data, results, t, opt, &renderer);
+    const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
+    const std::vector<ErrorFolder> folders =
+        SplitErrorFolders(set, summary.result_dir, TausOf(t), delta);
+    for (const ErrorFolder& f : folders) {
+      const std::vector<OutputFile> ef = ErrorFolderFiles(f);
+      files.insert(files.end(), ef.begin(), ef.end());
     }
-    summary.types.push_back(ScoreErrorSet(dirs, t, taus, data, opt, &files));
+    summary.types.push_back(ScoreErrorSet(folders, t, TausOf(t), data, opt, &files));
   }
   files.push_back({summary.result_dir / "scores_bop19.json", BopJsonText(summary.Bop19Json())});
   files.push_back(
       {summary.result_dir / "bopeval_summary.json", BopJsonText(summary.SummaryJson())});
-  WriteAll(files);
+  WriteOutputFiles(files);
   return summary;
 }
 
@@ -224,22 +193,13 @@ EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOpti
   EvalSummary summary;
   summary.result_name = name.result_name;
   summary.result_dir = result_dir;
-  std::vector<PendingFile> files;
+  std::vector<OutputFile> files;
   for (ErrorType t : opt.errors) {
-    std::vector<std::pair<std::filesystem::path, ErrorSet>> dirs;
-    std::vector<double> taus;
-    if (t == ErrorType::kVsd) {
-      const double delta = ResolveVsdDelta(data, opt);
-      taus = Bop19Fractions();
-      for (double tau : taus) {
-        const auto dir = result_dir / ErrorSignature(t, opt.n_top, delta, tau);
-        dirs.emplace_back(dir, LoadErrorDir(dir, t, opt.n_top, data));
-      }
-    } else {
-      const auto dir = result_dir / ErrorSignature(t, opt.n_top);
-      dirs.emplace_back(dir, LoadErrorDir(dir, t, opt.n_top, data));
-    }
-    summary.types.push_back(ScoreErrorSet(dirs, t, taus, data, opt, &files));
+    const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
+    std::vector<ErrorFolder> folders;
+    for (const auto& dir : ErrorFolderPaths(result_dir, t, opt.n_top, TausOf(t), delta))
+      folders.push_back({dir, LoadErrorDir(dir, t, opt.n_top, data)});
+    summary.types.push_back(ScoreErrorSet(folders, t, TausOf(t), data, opt, &files));
   }
   // Times are not in error files; bop_toolkit reads them from the CSV.
   summary.average_time_per_image = -1;
@@ -250,7 +210,7 @@ EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOpti
   }
   files.push_back({result_dir / "scores_bop19.json", BopJsonText(summary.Bop19Json())});
   files.push_back({result_dir / "bopeval_summary.json", BopJsonText(summary.SummaryJson())});
-  WriteAll(files);
+  WriteOutputFiles(files);
   return summary;
 }
 

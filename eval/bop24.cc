@@ -16,15 +16,6 @@
 namespace bopeval {
 namespace {
 
-struct PendingFile {
-  std::filesystem::path path;
-  std::string text;
-};
-
-void WriteAll(const std::vector<PendingFile>& files) {
-  for (const PendingFile& f : files) WriteFileAtomic(f.path, f.text);
-}
-
 void CheckSpecs(const std::vector<Bop24ErrorSpec>& specs) {
   if (specs.empty()) throw std::invalid_argument("BOP'24: no error setting given");
   for (const Bop24ErrorSpec& s : specs) {
@@ -48,7 +39,7 @@ std::vector<ErrorType> DistinctTypes(const std::vector<Bop24ErrorSpec>& specs) {
 std::vector<Bop24TypeScores> ScoreAll(const std::map<ErrorType, ErrorSet>& sets,
                                       const DatasetData& data, const Bop24Options& opt,
                                       const std::filesystem::path& dir,
-                                      std::vector<PendingFile>* files) {
+                                      std::vector<OutputFile>* files) {
   std::vector<Bop24TypeScores> out;
   for (const Bop24ErrorSpec& spec : opt.errors) {
     const ErrorSet& set = sets.at(spec.type);
@@ -391,22 +382,22 @@ Bop24Summary RunBop24(const std::filesystem::path& results_csv, const Bop24Optio
   summary.result_name = name.result_name;
   summary.result_dir = opt.out_dir / name.result_name;
   summary.average_time_per_image = capped.timing.average_per_image;
-  std::vector<PendingFile> files;
+  std::vector<OutputFile> files;
   std::map<ErrorType, ErrorSet> sets;
   for (ErrorType t : DistinctTypes(opt.errors)) {
     ErrorsOptions eo;
     eo.n_top = 0;
     eo.quiet = opt.quiet;
     ErrorSet set = ComputeErrors(data, capped, t, eo);
-    const auto dir = summary.result_dir / ErrorSignature(t, 0);
-    for (int scene_id : set.scene_order)
-      files.push_back({dir / fmt::format("errors_{:06d}.json", scene_id),
-                       ErrorFileText(set.scenes.at(scene_id))});
+    for (const ErrorFolder& f : SplitErrorFolders(set, summary.result_dir)) {
+      const std::vector<OutputFile> ef = ErrorFolderFiles(f);
+      files.insert(files.end(), ef.begin(), ef.end());
+    }
     sets.emplace(t, std::move(set));
   }
   summary.types = ScoreAll(sets, data, opt, summary.result_dir, &files);
   files.push_back({summary.result_dir / "scores_bop24.json", BopJsonText(summary.Bop24Json())});
-  WriteAll(files);
+  WriteOutputFiles(files);
   return summary;
 }
 
@@ -449,10 +440,10 @@ Bop24Summary ScoreBop24FromErrors(const std::filesystem::path& result_dir_in,
                      opt.times_csv->string())
             .average_per_image;
   }
-  std::vector<PendingFile> files;
+  std::vector<OutputFile> files;
   summary.types = ScoreAll(sets, data, opt, summary.result_dir, &files);
   files.push_back({summary.result_dir / "scores_bop24.json", BopJsonText(summary.Bop24Json())});
-  WriteAll(files);
+  WriteOutputFiles(files);
   return summary;
 }
 

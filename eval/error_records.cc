@@ -9,20 +9,14 @@
 
 namespace bopeval {
 
-std::string ErrorFileText(const SceneErrors& records, int value_index) {
+std::string ErrorFileText(const SceneErrors& records) {
   Json list = Json::array();
   for (const ErrorRecord& r : records) {
     Json e = Json::object();
     Json errs = Json::object();
     Json visib = Json::object();
     for (const GtError& g : r.errors) {
-      Json vals = Json::array();
-      if (value_index < 0) {
-        for (double v : g.values) vals.push_back(v);
-      } else {
-        vals.push_back(g.values.at(value_index));
-      }
-      errs[std::to_string(g.gt_id)] = vals;
+      errs[std::to_string(g.gt_id)] = g.values;
       visib[std::to_string(g.gt_id)] = g.visib_fract;
     }
     e["errors"] = errs;
@@ -35,6 +29,45 @@ std::string ErrorFileText(const SceneErrors& records, int value_index) {
     list.push_back(e);
   }
   return BopJsonText(list);
+}
+
+void WriteOutputFiles(const std::vector<OutputFile>& files) {
+  for (const OutputFile& f : files) WriteFileAtomic(f.path, f.text);
+}
+
+std::vector<std::filesystem::path> ErrorFolderPaths(const std::filesystem::path& result_dir,
+                                                    ErrorType type, int n_top,
+                                                    const std::vector<double>& vsd_taus,
+                                                    double vsd_delta) {
+  if (type != ErrorType::kVsd) return {result_dir / ErrorSignature(type, n_top)};
+  std::vector<std::filesystem::path> dirs;
+  for (double tau : vsd_taus)
+    dirs.push_back(result_dir / ErrorSignature(type, n_top, vsd_delta, tau));
+  return dirs;
+}
+
+std::vector<ErrorFolder> SplitErrorFolders(const ErrorSet& set,
+                                           const std::filesystem::path& result_dir,
+                                           const std::vector<double>& vsd_taus, double vsd_delta) {
+  const auto dirs = ErrorFolderPaths(result_dir, set.type, set.n_top, vsd_taus, vsd_delta);
+  if (set.type != ErrorType::kVsd) return {{dirs[0], set}};
+  std::vector<ErrorFolder> out;
+  for (size_t ti = 0; ti < dirs.size(); ++ti) {
+    ErrorFolder f{dirs[ti], set};
+    for (auto& [scene_id, recs] : f.set.scenes)
+      for (ErrorRecord& r : recs)
+        for (GtError& g : r.errors) g.values = {g.values.at(ti)};
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<OutputFile> ErrorFolderFiles(const ErrorFolder& folder) {
+  std::vector<OutputFile> files;
+  for (int scene_id : folder.set.scene_order)
+    files.push_back({folder.dir / fmt::format("errors_{:06d}.json", scene_id),
+                     ErrorFileText(folder.set.scenes.at(scene_id))});
+  return files;
 }
 
 SceneErrors LoadErrorFile(const std::filesystem::path& path) {

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "eval/error_type.h"
@@ -34,9 +35,36 @@ struct ErrorSet {
   std::map<int, SceneErrors> scenes;
 };
 
-// The text of errors_<scene>.json holding value `value_index` of each GT
-// error (the tau index for VSD, -1 = the whole list).
-std::string ErrorFileText(const SceneErrors& records, int value_index = -1);
+// The text of errors_<scene>.json.
+std::string ErrorFileText(const SceneErrors& records);
+
+// A file of an output tree, written only once everything has been computed.
+struct OutputFile {
+  std::filesystem::path path;
+  std::string text;
+};
+// Writes each file atomically (see WriteFileAtomic).
+void WriteOutputFiles(const std::vector<OutputFile>& files);
+
+// bop_toolkit's error folders of a type under result_dir: one, or for VSD one
+// per tau (error=vsd_ntop=.._delta=.._tau=..).
+std::vector<std::filesystem::path> ErrorFolderPaths(const std::filesystem::path& result_dir,
+                                                    ErrorType type, int n_top,
+                                                    const std::vector<double>& vsd_taus = {},
+                                                    double vsd_delta = 0);
+
+// One error folder: its path and the records with one value per GT.
+struct ErrorFolder {
+  std::filesystem::path dir;
+  ErrorSet set;
+};
+// Splits a set into its folders (a VSD set holds one value per tau per GT).
+std::vector<ErrorFolder> SplitErrorFolders(const ErrorSet& set,
+                                           const std::filesystem::path& result_dir,
+                                           const std::vector<double>& vsd_taus = {},
+                                           double vsd_delta = 0);
+// The errors_<scene>.json files of a folder, one per scene of set.scene_order.
+std::vector<OutputFile> ErrorFolderFiles(const ErrorFolder& folder);
 
 // Reads an errors_<scene>.json (ours or bop_toolkit's).
 SceneErrors LoadErrorFile(const std::filesystem::path& path);

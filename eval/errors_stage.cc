@@ -206,23 +206,9 @@ std::vector<std::filesystem::path> WriteErrorSet(const ErrorSet& set,
                                                  const std::filesystem::path& result_dir,
                                                  const ErrorsOptions& opt, double vsd_delta) {
   std::vector<std::filesystem::path> dirs;
-  if (set.type == ErrorType::kVsd) {
-    for (size_t ti = 0; ti < opt.vsd_taus.size(); ++ti) {
-      const auto dir =
-          result_dir / ErrorSignature(set.type, set.n_top, vsd_delta, opt.vsd_taus[ti]);
-      for (int scene_id : set.scene_order) {
-        WriteFileAtomic(dir / fmt::format("errors_{:06d}.json", scene_id),
-                        ErrorFileText(set.scenes.at(scene_id), static_cast<int>(ti)));
-      }
-      dirs.push_back(dir);
-    }
-  } else {
-    const auto dir = result_dir / ErrorSignature(set.type, set.n_top);
-    for (int scene_id : set.scene_order) {
-      WriteFileAtomic(dir / fmt::format("errors_{:06d}.json", scene_id),
-                      ErrorFileText(set.scenes.at(scene_id)));
-    }
-    dirs.push_back(dir);
+  for (const ErrorFolder& f : SplitErrorFolders(set, result_dir, opt.vsd_taus, vsd_delta)) {
+    WriteOutputFiles(ErrorFolderFiles(f));
+    dirs.push_back(f.dir);
   }
   return dirs;
 }
