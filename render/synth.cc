@@ -1,5 +1,6 @@
 #include "render/synth.h"
 
+#include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -32,12 +33,6 @@ enum StreamTag : std::uint64_t {
   kLayoutStream = 2,
   kDepthNoiseStream = 3,
 };
-
-std::string Id6(int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%06d", id);
-  return buf;
-}
 
 double Round4(double v) { return std::round(v * 1e4) / 1e4; }
 
@@ -289,8 +284,8 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
     depth.data[i] = static_cast<float>(raw) * scale_f;
   }
 
-  const fs::path scene_dir = ctx.split_dir / Id6(scene.scene_id);
-  SaveDepthPng(scene_dir / "depth" / (Id6(im_id) + ".png"), depth, scale);
+  const fs::path scene_dir = ctx.split_dir / fmt::format("{:06d}", scene.scene_id);
+  SaveDepthPng(scene_dir / "depth" / (fmt::format("{:06d}", im_id) + ".png"), depth, scale);
 
   ImageResult out;
   for (const Placed& p : placed) out.gts.push_back(p.gt);
@@ -302,7 +297,8 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
   for (size_t k = 0; k < infos.size(); ++k) {
     out.infos.push_back(infos[k].info);
     if (opt.write_masks) {
-      const std::string name = Id6(im_id) + "_" + Id6(static_cast<int>(k)) + ".png";
+      const std::string name =
+          fmt::format("{:06d}", im_id) + "_" + fmt::format("{:06d}", static_cast<int>(k)) + ".png";
       SaveMaskPng(scene_dir / "mask" / name, infos[k].mask);
       SaveMaskPng(scene_dir / "mask_visib" / name, infos[k].mask_visib);
     }
@@ -343,7 +339,7 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
         }
       }
     }
-    SaveRgbPng(scene_dir / "rgb" / (Id6(im_id) + ".png"), rgb);
+    SaveRgbPng(scene_dir / "rgb" / (fmt::format("{:06d}", im_id) + ".png"), rgb);
   }
   return out;
 }
@@ -438,7 +434,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
     for (const SynthObject& o : objects) {
       PlyWriteOptions po;
       po.comment = "bopeval synth: " + SynthShapeName(o.shape) + ", units: mm";
-      WriteFileAtomic(dataset_dir / folder / ("obj_" + Id6(o.obj_id) + ".ply"),
+      WriteFileAtomic(dataset_dir / folder / ("obj_" + fmt::format("{:06d}", o.obj_id) + ".ply"),
                       PlyText(o.model, &o.normals, po));
     }
     WriteFileAtomic(dataset_dir / folder / "models_info.json", models_info_text);
@@ -463,7 +459,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
       if ((!opt.write_rgb && std::string(sub) == "rgb") ||
           (!opt.write_masks && std::string(sub).rfind("mask", 0) == 0))
         continue;
-      fs::create_directories(split_dir / Id6(s) / sub);
+      fs::create_directories(split_dir / fmt::format("{:06d}", s) / sub);
     }
   }
   const int n_images = opt.num_scenes * opt.images_per_scene;
@@ -496,7 +492,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
       }
       if (!counts.empty()) targets24.push_back({scene_id, im, -1, -1});
     }
-    const fs::path scene_dir = split_dir / Id6(scene_id);
+    const fs::path scene_dir = split_dir / fmt::format("{:06d}", scene_id);
     WriteFileAtomic(scene_dir / "scene_camera.json", SceneCameraJsonText(scene_camera));
     WriteFileAtomic(scene_dir / "scene_gt.json", SceneGtJsonText(scene_gt));
     WriteFileAtomic(scene_dir / "scene_gt_info.json", SceneGtInfoJsonText(scene_gt_info));

@@ -1,5 +1,7 @@
 // WriteSynthPredictions and WriteSynthDetections (render/synth.h): estimates and detections
 // derived from the ground truth of a BOP dataset, with seeded, labelled errors.
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -33,12 +35,6 @@ enum StreamTag : std::uint64_t {
   kDetectionStream = 13,
 };
 
-std::string Id6(int id) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%06d", id);
-  return buf;
-}
-
 double Round6(double v) { return std::round(v * 1e6) / 1e6; }
 double Round3(double v) { return std::round(v * 1e3) / 1e3; }
 
@@ -62,7 +58,7 @@ std::vector<ImageGt> LoadTargetImages(const fs::path& dataset_dir, const std::st
       OrganizeTargets(LoadTargets(dataset_dir / "test_targets_bop19.json", true));
   std::vector<ImageGt> images;
   for (const SceneTargets& st : targets) {
-    const fs::path scene_dir = dataset_dir / split / Id6(st.scene_id);
+    const fs::path scene_dir = dataset_dir / split / fmt::format("{:06d}", st.scene_id);
     const SceneGt gt = LoadSceneGt(scene_dir / "scene_gt.json");
     const SceneGtInfo gt_info = LoadSceneGtInfo(scene_dir / "scene_gt_info.json");
     const SceneCamera camera = LoadSceneCamera(scene_dir / "scene_camera.json");
@@ -374,8 +370,10 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
       d.bbox = {AsFloat32(x0), AsFloat32(y0), AsFloat32(x1 - x0), AsFloat32(y1 - y0)};
       d.time = time;
       if (opt.segmentation) {
-        const fs::path mask_path = dataset_dir / opt.split / Id6(im.scene_id) / "mask_visib" /
-                                   (Id6(im.im_id) + "_" + Id6(static_cast<int>(k)) + ".png");
+        const fs::path mask_path = dataset_dir / opt.split / fmt::format("{:06d}", im.scene_id) /
+                                   "mask_visib" /
+                                   (fmt::format("{:06d}", im.im_id) + "_" +
+                                    fmt::format("{:06d}", static_cast<int>(k)) + ".png");
         d.segmentation = MaskToCocoRle(LoadMask(mask_path));
       }
       dets.push_back(std::move(d));
