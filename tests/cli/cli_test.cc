@@ -1,10 +1,8 @@
 // End-to-end tests of the `bopeval` binary, run as a user would.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +11,7 @@
 #include <sstream>
 
 #include "dataset/json_io.h"
+#include "tests/support/command.h"
 
 namespace bopeval {
 namespace {
@@ -21,28 +20,10 @@ namespace fs = std::filesystem;
 const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
 const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
+using RunResult = test_support::CommandResult;
 
 RunResult RunBopeval(const std::string& args) {
-  static int counter = 0;
-  // Unique per process and call: ctest runs the tests of this file in parallel.
-  const fs::path err_file =
-      fs::temp_directory_path() /
-      ("bopeval_cli_stderr_" + std::to_string(getpid()) + "_" + std::to_string(counter++) + ".txt");
-  const std::string cmd = std::string(BOPEVAL_BINARY) + " " + args + " 2>" + err_file.string();
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = ReadFileText(err_file);
-  fs::remove(err_file);
-  return r;
+  return test_support::RunCommand(std::string(BOPEVAL_BINARY) + " " + args);
 }
 
 fs::path Fresh(const std::string& name) {

@@ -3,11 +3,9 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/file.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <Eigen/Geometry>
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -128,23 +126,6 @@ fs::path FreshDir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-CommandResult RunCommand(const std::string& command_line) {
-  static int counter = 0;
-  fs::create_directories(ProcessRoot());
-  const fs::path err_file = ProcessRoot() / ("stderr_" + std::to_string(counter++) + ".txt");
-  const std::string cmd = command_line + " 2>" + err_file.string();
-  CommandResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = ReadFileText(err_file);
-  fs::remove(err_file);
-  return r;
 }
 
 }  // namespace bopeval::testing

@@ -9,6 +9,8 @@
 #include <functional>
 #include <string>
 
+#include "tests/support/command.h"
+
 namespace bopeval::testing {
 
 struct EvalFixture {
@@ -34,10 +36,7 @@ std::filesystem::path Cached(const std::string& name,
 std::filesystem::path FreshDir(const std::string& name);
 
 // Runs a command line; returns the exit code, stdout and stderr.
-struct CommandResult {
-  int code = -1;
-  std::string out, err;
-};
-CommandResult RunCommand(const std::string& command_line);
+using test_support::CommandResult;
+using test_support::RunCommand;
 
 }  // namespace bopeval::testing
