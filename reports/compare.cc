@@ -16,18 +16,6 @@ std::string At01Name(const std::string& type) {
   return up + " 0.1d";
 }
 
-std::vector<std::string> UnionTypes(const EvalRun& a, const EvalRun& b) {
-  std::vector<std::string> types;
-  for (const EvalRun* r : {&a, &b})
-    for (const ErrorTypeRun& t : r->types)
-      if (std::find(types.begin(), types.end(), t.type) == types.end()) types.push_back(t.type);
-  std::stable_sort(types.begin(), types.end(), [](const std::string& x, const std::string& y) {
-    const int ox = ErrorTypeOrder(x), oy = ErrorTypeOrder(y);
-    return ox != oy ? ox < oy : x < y;
-  });
-  return types;
-}
-
 std::string Status(const MetricDiff& d) {
   if (!d.base) return "new";
   if (!d.candidate) return "MISSING";
@@ -124,7 +112,7 @@ CompareResult Compare(const std::filesystem::path& base_dir,
     r.diffs.push_back(std::move(d));
   };
   add("AR", base.bop19_ar, cand.bop19_ar);
-  const std::vector<std::string> types = UnionTypes(base, cand);
+  const std::vector<std::string> types = ErrorTypesOf(std::vector<const EvalRun*>{&base, &cand});
   auto type_value = [](const EvalRun& run, const std::string& type, auto&& get) {
     const ErrorTypeRun* t = run.Find(type);
     return t ? get(*t) : std::optional<double>();

@@ -265,6 +265,24 @@ int ErrorTypeOrder(const std::string& type) {
   return static_cast<int>(kOrder.size());
 }
 
+std::vector<std::string> ErrorTypesOf(const std::vector<const EvalRun*>& runs) {
+  std::vector<std::string> types;
+  for (const EvalRun* r : runs)
+    for (const ErrorTypeRun& t : r->types)
+      if (std::find(types.begin(), types.end(), t.type) == types.end()) types.push_back(t.type);
+  std::stable_sort(types.begin(), types.end(), [](const std::string& a, const std::string& b) {
+    const int oa = ErrorTypeOrder(a), ob = ErrorTypeOrder(b);
+    return oa != ob ? oa < ob : a < b;
+  });
+  return types;
+}
+
+std::vector<std::string> ErrorTypesOf(const std::vector<EvalRun>& runs) {
+  std::vector<const EvalRun*> ptrs;
+  for (const EvalRun& r : runs) ptrs.push_back(&r);
+  return ErrorTypesOf(ptrs);
+}
+
 std::string ErrorTypeLabel(const std::string& type) {
   if (type == "ad") return "AR_ADD(-S)";
   if (type == "adi") return "AR_ADD-S";

@@ -117,6 +117,9 @@ EvalRun LoadEvalRun(const std::filesystem::path& dir, const LoadRunOptions& opt 
 // Canonical display order of error types: vsd, mssd, mspd, ad, add, adi, re, te, proj, then
 // unknown names alphabetically.
 int ErrorTypeOrder(const std::string& type);
+// Every error type computed in any of the runs, in ErrorTypeOrder.
+std::vector<std::string> ErrorTypesOf(const std::vector<const EvalRun*>& runs);
+std::vector<std::string> ErrorTypesOf(const std::vector<EvalRun>& runs);
 // "AR_VSD", "AR_MSSD", ...; "AR_ADD(-S)" for ad, "AR_ADD-S" for adi.
 std::string ErrorTypeLabel(const std::string& type);
 // Unit of the (normalised when `normalized`) error: "× diameter", "px", "deg", ...

@@ -439,18 +439,6 @@ std::string ShortName(const std::string& type) {
   return up;
 }
 
-std::vector<std::string> AllTypes(const std::vector<EvalRun>& runs) {
-  std::vector<std::string> types;
-  for (const EvalRun& r : runs)
-    for (const ErrorTypeRun& t : r.types)
-      if (std::find(types.begin(), types.end(), t.type) == types.end()) types.push_back(t.type);
-  std::stable_sort(types.begin(), types.end(), [](const std::string& a, const std::string& b) {
-    const int oa = ErrorTypeOrder(a), ob = ErrorTypeOrder(b);
-    return oa != ob ? oa < ob : a < b;
-  });
-  return types;
-}
-
 // The first run that has the type (axis labels, thresholds).
 const ErrorTypeRun* FirstOf(const std::vector<EvalRun>& runs, const std::string& type) {
   for (const EvalRun& r : runs)
@@ -689,7 +677,7 @@ std::string RenderFigure(const Figure& figure, PlotFormat format, const PlotRend
 std::vector<Figure> BuildFigures(const std::vector<EvalRun>& runs,
                                  const std::vector<std::string>& labels) {
   std::vector<Figure> out;
-  const std::vector<std::string> types = AllTypes(runs);
+  const std::vector<std::string> types = ErrorTypesOf(runs);
   if (types.empty()) return out;
   out.push_back(RecallCurves(runs, labels, types));
   out.push_back(PerObjectBars(runs, labels, types));

@@ -44,18 +44,6 @@ std::string LatexLabel(const std::string& label) {
 
 TableColumn Col(const std::string& text) { return {text, LatexLabel(text)}; }
 
-std::vector<std::string> TypesOf(const std::vector<EvalRun>& runs) {
-  std::vector<std::string> types;
-  for (const EvalRun& r : runs)
-    for (const ErrorTypeRun& t : r.types)
-      if (std::find(types.begin(), types.end(), t.type) == types.end()) types.push_back(t.type);
-  std::stable_sort(types.begin(), types.end(), [](const std::string& a, const std::string& b) {
-    const int oa = ErrorTypeOrder(a), ob = ErrorTypeOrder(b);
-    return oa != ob ? oa < ob : a < b;
-  });
-  return types;
-}
-
 bool IsBop19Type(const std::string& t) { return t == "vsd" || t == "mssd" || t == "mspd"; }
 
 std::string Upper(std::string s) {
@@ -595,7 +583,7 @@ std::vector<std::string> MethodLabels(const std::vector<EvalRun>& runs) {
 
 std::vector<Table> BuildTables(const std::vector<EvalRun>& runs) {
   const std::vector<std::string> labels = MethodLabels(runs);
-  const std::vector<std::string> types = TypesOf(runs);
+  const std::vector<std::string> types = ErrorTypesOf(runs);
   std::vector<Table> out;
   auto add = [&](Table t) {
     if (!t.rows.empty() && !t.columns.empty()) out.push_back(std::move(t));
