@@ -1,6 +1,6 @@
 // CPU cost of the MRC-Net runner per detection: stage 1, render, stage 2, TTA off / on
 // (OpenCV dnn + Embree), beside PyTorch on the same network widths measured in the same run
-// when /usr/bin/python3 has torch (model_runner/export/bench_torch.py).
+// when /usr/bin/python3 has torch (model_runner/mrcnet/export/bench_torch.py).
 //
 //   bench_mrcnet [--model DIR] [--datasets-path DIR --dataset NAME --detections FILE]
 //                [--rounds N] [--threads N] [--widths fixture|official] [--no-torch]
@@ -17,9 +17,9 @@
 
 #include "dataset/bop_dataset.h"
 #include "dataset/dataset_params.h"
+#include "dataset/detections.h"
 #include "dataset/scene.h"
-#include "model_runner/detections.h"
-#include "model_runner/mrcnet_runner.h"
+#include "model_runner/mrcnet/mrcnet_runner.h"
 
 using namespace bopeval;
 
@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
     }
     if (no_torch) return 0;
     const std::string script =
-        (std::filesystem::path(BOPEVAL_SOURCE_DIR) / "model_runner/export/bench_torch.py").string();
+        (std::filesystem::path(BOPEVAL_SOURCE_DIR) / "model_runner/mrcnet/export/bench_torch.py")
+            .string();
     const std::string cmd = fmt::format(
         "/usr/bin/python3 -c 'import torch' 2>/dev/null && /usr/bin/python3 {} "
         "--widths {} --n-rot {} --rounds {} --threads {} 2>/dev/null",

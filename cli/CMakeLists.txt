@@ -3,7 +3,7 @@ add_library(bopeval_cli ablate_command.cc cli_util.cc gt_info_command.cc paper_c
   run_command.cc synth_command.cc)
 target_include_directories(bopeval_cli PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_cli
-  PUBLIC bopeval_ablation bopeval_reports bopeval_model_runner bopeval_eval bopeval_paper bopeval_gt_info bopeval_render bopeval_dataset CLI11::CLI11
+  PUBLIC bopeval_ablation bopeval_reports bopeval_model_runner bopeval_eval bopeval_synth bopeval_annotate bopeval_render bopeval_dataset CLI11::CLI11
          TBB::tbb
   PRIVATE fmt::fmt)
 

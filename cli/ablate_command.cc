@@ -4,9 +4,9 @@
 
 #include <cstdio>
 
+#include "ablation/ablation.h"
 #include "cli/cli_util.h"
 #include "dataset/json_io.h"
-#include "model_runner/ablation.h"
 
 namespace bopeval {
 

@@ -1,4 +1,4 @@
-// `bopeval ablate`: runs every variant of an ablation config (model_runner/ablation.h,
+// `bopeval ablate`: runs every variant of an ablation config (ablation/ablation.h,
 // data_specs/ablation.md), scores each with the BOP'19 protocol and writes one report with
 // the variants side by side.
 //

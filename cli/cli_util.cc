@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "dataset/input_error.h"
-#include "dataset/progress.h"
+#include "core/input_error.h"
+#include "core/progress.h"
 
 namespace bopeval {
 

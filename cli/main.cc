@@ -13,7 +13,7 @@
 #include "cli/report_commands.h"
 #include "cli/run_command.h"
 #include "cli/synth_command.h"
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/bop19.h"
 

@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "cli/cli_util.h"
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/bop24.h"
 #include "eval/paper_metrics.h"

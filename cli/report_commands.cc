@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "cli/cli_util.h"
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "reports/compare.h"
 #include "reports/report.h"
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "cli/cli_util.h"
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 #include "eval/bop19.h"

@@ -10,8 +10,8 @@
 #include <stdexcept>
 
 #include "cli/cli_util.h"
-#include "dataset/input_error.h"
-#include "render/synth.h"
+#include "core/input_error.h"
+#include "synth/synth.h"
 
 namespace bopeval {
 

@@ -1,5 +1,5 @@
 // `bopeval synth`: writes a synthetic BOP dataset, predictions and detections
-// (render/synth.h).
+// (synth/synth.h).
 //
 //   bopeval synth --out DIR [--dataset NAME] [--seed N] [--scenes N] [--images N]
 //                 [--objects N] [--threads N] [--quiet]

@@ -1,7 +1,8 @@
+# BOP I/O and validation: models, scene files, targets, results CSV, detections, images, JSON.
 add_library(bopeval_dataset
-  bop_dataset.cc bop_writers.cc dataset_params.cc image.cc input_error.cc json_io.cc model.cc numeric.cc progress.cc
+  bop_dataset.cc bop_writers.cc dataset_params.cc detections.cc image.cc json_io.cc model.cc
   results_csv.cc scene.cc targets.cc)
 target_include_directories(bopeval_dataset PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_dataset
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC bopeval_core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt assimp::assimp opencv::imgcodecs opencv::imgproc opencv::core)

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {
@@ -170,111 +170,6 @@ std::string PlyText(const ObjectModel& model,
   for (Eigen::Index f = 0; f < model.faces.cols(); ++f) {
     out += fmt::format("3 {} {} {}\n", model.faces(0, f), model.faces(1, f), model.faces(2, f));
   }
-  return out;
-}
-
-void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
-  if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
-    throw std::invalid_argument("SaveRgbPng: data size does not match width x height x 3");
-  cv::Mat m(image.height, image.width, CV_8UC3);
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 0; x < image.width; ++x) {
-      const std::uint8_t* p = &image.data[(static_cast<size_t>(y) * image.width + x) * 3];
-      m.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);  // OpenCV stores BGR
-    }
-  }
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw std::runtime_error("cannot encode " + path.string());
-  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
-}
-
-RgbImage LoadRgbPng(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "image not found");
-  const cv::Mat m = cv::imread(file, cv::IMREAD_COLOR);
-  if (m.empty()) throw InputError(file, 0, "", "cannot decode image");
-  RgbImage out;
-  out.width = m.cols;
-  out.height = m.rows;
-  out.data.resize(static_cast<size_t>(m.cols) * m.rows * 3);
-  for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) {
-      const cv::Vec3b v = m.at<cv::Vec3b>(y, x);
-      std::uint8_t* p = &out.data[(static_cast<size_t>(y) * m.cols + x) * 3];
-      p[0] = v[2];
-      p[1] = v[1];
-      p[2] = v[0];
-    }
-  }
-  return out;
-}
-
-CocoRle MaskToCocoRle(const Mask& mask) {
-  CocoRle rle;
-  rle.height = mask.height;
-  rle.width = mask.width;
-  bool last = false;
-  long run = 0;
-  for (int x = 0; x < mask.width; ++x) {
-    for (int y = 0; y < mask.height; ++y) {
-      const bool v = mask.data[static_cast<size_t>(y) * mask.width + x] != 0;
-      if (v != last) {
-        rle.counts.push_back(run);
-        run = 0;
-        last = v;
-      }
-      ++run;
-    }
-  }
-  rle.counts.push_back(run);
-  return rle;
-}
-
-Mask CocoRleToMask(const CocoRle& rle) {
-  Mask m;
-  m.width = rle.width;
-  m.height = rle.height;
-  m.data.assign(static_cast<size_t>(rle.width) * rle.height, 0);
-  long pos = 0;
-  const long total = static_cast<long>(rle.width) * rle.height;
-  for (size_t i = 0; i < rle.counts.size(); ++i) {
-    const long end = pos + rle.counts[i];
-    if (rle.counts[i] < 0 || end > total)
-      throw std::invalid_argument("CocoRleToMask: counts exceed the mask size");
-    if (i % 2 == 1) {
-      for (long p = pos; p < end; ++p) {
-        const long x = p / rle.height, y = p % rle.height;
-        m.data[static_cast<size_t>(y) * rle.width + x] = 1;
-      }
-    }
-    pos = end;
-  }
-  if (pos != total) throw std::invalid_argument("CocoRleToMask: counts do not cover the mask");
-  return m;
-}
-
-std::string DetectionsJsonText(const std::vector<DetectionRecord>& detections) {
-  std::string out = "[";
-  for (size_t i = 0; i < detections.size(); ++i) {
-    const DetectionRecord& d = detections[i];
-    if (i) out += ", ";
-    out += fmt::format("{{\"scene_id\": {}, \"image_id\": {}, \"category_id\": {}, \"score\": {}, ",
-                       d.scene_id, d.image_id, d.category_id, PyFloatRepr(d.score));
-    out += fmt::format("\"bbox\": [{}, {}, {}, {}]", PyFloatRepr(d.bbox[0]), PyFloatRepr(d.bbox[1]),
-                       PyFloatRepr(d.bbox[2]), PyFloatRepr(d.bbox[3]));
-    if (d.segmentation) {
-      out += ", \"segmentation\": {\"counts\": [";
-      const auto& c = d.segmentation->counts;
-      for (size_t k = 0; k < c.size(); ++k) {
-        if (k) out += ", ";
-        out += std::to_string(c[k]);
-      }
-      out += fmt::format("], \"size\": [{}, {}]}}", d.segmentation->height, d.segmentation->width);
-    }
-    out += fmt::format(", \"time\": {}}}", PyFloatRepr(d.time));
-  }
-  out += "]";
   return out;
 }
 

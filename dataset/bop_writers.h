@@ -1,7 +1,7 @@
 // Writers for BOP dataset files, in the byte format of bop_toolkit's inout.save_json (see
 // data_specs/dataset.md): scene_gt.json, scene_camera.json, models_info.json, camera.json,
-// test_targets_bop19.json / _bop24.json, ASCII PLY models, RGB PNGs, and BOP'22 default
-// detections (COCO-style JSON with uncompressed RLE masks).
+// test_targets_bop19.json / _bop24.json, ASCII PLY models. RGB PNGs: dataset/image.h. BOP'22
+// detections: dataset/detections.h.
 //
 // The *JsonText functions return the file content; write it with WriteFileAtomic.
 #pragma once
@@ -58,40 +58,6 @@ struct PlyWriteOptions {
 std::string PlyText(const ObjectModel& model,
                     const Eigen::Matrix<double, 3, Eigen::Dynamic>* normals,
                     const PlyWriteOptions& options = {});
-
-// 8-bit RGB image, row-major, 3 bytes per pixel (R, G, B).
-struct RgbImage {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> data;
-};
-// PNG (zlib level 1: fast, the images are mostly smooth), written atomically.
-void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image);
-RgbImage LoadRgbPng(const std::filesystem::path& path);
-
-// COCO uncompressed RLE (pycocotools' / bop_toolkit's binary_mask_to_rle): run lengths of
-// the mask in column-major order, starting with a (possibly empty) run of zeros.
-struct CocoRle {
-  int height = 0, width = 0;
-  std::vector<long> counts;
-};
-CocoRle MaskToCocoRle(const Mask& mask);
-Mask CocoRleToMask(const CocoRle& rle);
-
-// One entry of a BOP'22 default-detections file (e.g. detections_bop22_default/
-// cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json).
-struct DetectionRecord {
-  int scene_id = 0;
-  int image_id = 0;
-  int category_id = 0;  // obj_id
-  double score = 0.0;
-  std::array<double, 4> bbox{0, 0, 0, 0};  // x, y, w, h (px)
-  std::optional<CocoRle> segmentation;     // omitted when absent
-  double time = -1.0;                      // s, the same for all detections of an image
-};
-// As the real files: one line (json.dumps, no trailing newline), keys in the order scene_id,
-// image_id, category_id, score, bbox, segmentation {"counts", "size": [h, w]}, time.
-std::string DetectionsJsonText(const std::vector<DetectionRecord>& detections);
 
 // Shortest decimal in fixed notation that reads back to v ("43.0676123", "2", "-0.5").
 std::string ShortestFixed(double v);

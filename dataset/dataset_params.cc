@@ -7,7 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/model.h"
 
 namespace bopeval {

@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {
@@ -84,6 +86,43 @@ void SaveDepthPng(const std::filesystem::path& path, const DepthImage& d, double
       m.at<uint16_t>(y, x) = static_cast<uint16_t>(std::clamp(v, 0.0, 65535.0));
     }
   WriteEncoded(path, m);
+}
+
+void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
+  if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
+    throw std::invalid_argument("SaveRgbPng: data size does not match width x height x 3");
+  cv::Mat m(image.height, image.width, CV_8UC3);
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const std::uint8_t* p = &image.data[(static_cast<size_t>(y) * image.width + x) * 3];
+      m.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);  // OpenCV stores BGR
+    }
+  }
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw std::runtime_error("cannot encode " + path.string());
+  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
+}
+
+RgbImage LoadRgbPng(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "image not found");
+  const cv::Mat m = cv::imread(file, cv::IMREAD_COLOR);
+  if (m.empty()) throw InputError(file, 0, "", "cannot decode image");
+  RgbImage out;
+  out.width = m.cols;
+  out.height = m.rows;
+  out.data.resize(static_cast<size_t>(m.cols) * m.rows * 3);
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) {
+      const cv::Vec3b v = m.at<cv::Vec3b>(y, x);
+      std::uint8_t* p = &out.data[(static_cast<size_t>(y) * m.cols + x) * 3];
+      p[0] = v[2];
+      p[1] = v[1];
+      p[2] = v[0];
+    }
+  }
+  return out;
 }
 
 }  // namespace bopeval

@@ -1,4 +1,4 @@
-// Depth images (16-bit PNG/TIFF) and binary masks.
+// Depth images (16-bit PNG/TIFF), binary masks and 8-bit RGB images.
 #pragma once
 
 #include <cstdint>
@@ -34,5 +34,19 @@ void SaveMaskPng(const std::filesystem::path& path, const Mask& mask);
 // 16-bit PNG depth: round(depth_mm / depth_scale); written atomically.
 void SaveDepthPng(const std::filesystem::path& path, const DepthImage& depth_mm,
                   double depth_scale);
+
+// 8-bit RGB image, row-major, 3 bytes per pixel (R, G, B).
+struct RgbImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> data;  // 3 * width * height
+  std::uint8_t* at(int x, int y) { return &data[3 * (static_cast<size_t>(y) * width + x)]; }
+  const std::uint8_t* at(int x, int y) const {
+    return &data[3 * (static_cast<size_t>(y) * width + x)];
+  }
+};
+// PNG (zlib level 1: fast, the images are mostly smooth), written atomically.
+void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image);
+RgbImage LoadRgbPng(const std::filesystem::path& path);
 
 }  // namespace bopeval

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <vector>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 
 namespace bopeval {
 namespace {

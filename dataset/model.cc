@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <map>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "dataset/json_io.h"
-#include "dataset/numeric.h"
 
 namespace bopeval {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {

@@ -2,9 +2,9 @@
 
 #include <fmt/format.h>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "dataset/json_io.h"
-#include "dataset/numeric.h"
 #include "eval/errors_stage.h"
 #include "render/renderer.h"
 

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "dataset/input_error.h"
-#include "dataset/numeric.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "eval/errors_stage.h"
 
 namespace bopeval {

@@ -8,10 +8,10 @@
 #include <memory>
 #include <numeric>
 
+#include "core/input_error.h"
+#include "core/progress.h"
 #include "dataset/image.h"
-#include "dataset/input_error.h"
 #include "dataset/json_io.h"
-#include "dataset/progress.h"
 #include "eval/vsd_errors.h"
 #include "metrics/pose_error.h"
 

@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "dataset/input_error.h"
-#include "dataset/numeric.h"
-#include "dataset/progress.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
+#include "core/progress.h"
 #include "eval/error_records.h"
 #include "eval/errors_stage.h"
 #include "eval/scores_stage.h"

@@ -6,8 +6,8 @@
 #include <numeric>
 #include <set>
 
-#include "dataset/input_error.h"
-#include "dataset/numeric.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 
 namespace bopeval {
 

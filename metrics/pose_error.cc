@@ -6,7 +6,7 @@
 #include <limits>
 #include <nanoflann.hpp>
 
-#include "dataset/numeric.h"
+#include "core/numeric.h"
 
 namespace bopeval {
 

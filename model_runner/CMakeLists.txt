@@ -1,8 +1,11 @@
 # Pose-estimation runners (`bopeval run`): the runner/plugin API, detections, the csv and
 # command runners and MRC-Net through OpenCV dnn.
+# One library for the folder: the API, registry, csv/command runners and driver here, MRC-Net
+# in mrcnet/ (its export script in mrcnet/export/).
 add_library(bopeval_model_runner
-  so3_grid.cc site.cc crop.cc rotation6d.cc shaded_render.cc detections.cc driver.cc
-  csv_runner.cc registry.cc mrcnet_model.cc mrcnet_runner.cc)
+  csv_runner.cc driver.cc registry.cc
+  mrcnet/crop.cc mrcnet/mrcnet_model.cc mrcnet/mrcnet_runner.cc mrcnet/rotation6d.cc
+  mrcnet/shaded_render.cc mrcnet/site.cc mrcnet/so3_grid.cc)
 target_include_directories(bopeval_model_runner PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_model_runner
   PUBLIC bopeval_dataset bopeval_render
@@ -19,7 +22,7 @@ if(BOPEVAL_WITH_TORCH)
   if(Torch_FOUND OR TORCH_FOUND)
     set(BOPEVAL_HAVE_TORCH ON)
     message(STATUS "MRC-Net runner: libtorch backend ON (${TORCH_INSTALL_PREFIX})")
-    target_sources(bopeval_model_runner PRIVATE torch_backend.cc)
+    target_sources(bopeval_model_runner PRIVATE mrcnet/torch_backend.cc)
     target_compile_definitions(bopeval_model_runner PRIVATE BOPEVAL_HAVE_TORCH=1)
     target_link_libraries(bopeval_model_runner PRIVATE ${TORCH_LIBRARIES})
   else()
@@ -28,11 +31,3 @@ if(BOPEVAL_WITH_TORCH)
   endif()
 endif()
 set(BOPEVAL_HAVE_TORCH ${BOPEVAL_HAVE_TORCH} PARENT_SCOPE)
-
-# The ablation driver (`bopeval ablate`): runs, scores and reports variants. A library of its
-# own so that bopeval_model_runner depends on neither the evaluation nor the reports.
-add_library(bopeval_ablation ablation.cc)
-target_include_directories(bopeval_ablation PUBLIC ${BOPEVAL_ROOT})
-target_link_libraries(bopeval_ablation
-  PUBLIC bopeval_model_runner bopeval_eval bopeval_reports bopeval_dataset
-  PRIVATE fmt::fmt)

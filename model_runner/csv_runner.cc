@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <set>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 
 namespace bopeval {
 

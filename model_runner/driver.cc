@@ -6,11 +6,11 @@
 #include <chrono>
 #include <cstdio>
 
+#include "core/input_error.h"
 #include "dataset/bop_dataset.h"
 #include "dataset/dataset_params.h"
-#include "dataset/input_error.h"
+#include "dataset/detections.h"
 #include "dataset/scene.h"
-#include "model_runner/detections.h"
 
 namespace bopeval {
 

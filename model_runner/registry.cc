@@ -3,9 +3,9 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "model_runner/csv_runner.h"
-#include "model_runner/mrcnet_runner.h"
+#include "model_runner/mrcnet/mrcnet_runner.h"
 
 namespace bopeval {
 

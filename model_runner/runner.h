@@ -1,7 +1,8 @@
 // The pose-estimation runner interface, the registry of runners by name and the plugin entry
 // point (`bopeval run --runner NAME [--plugin lib.so]`).
 //
-// Everything a plugin needs is in this header and dataset/results_csv.h, inline: a plugin
+// Everything a plugin needs is in this header, dataset/results_csv.h and dataset/detections.h
+// (their structs; a plugin calls none of their functions): a plugin
 // built against it links nothing of bopeval. A plugin is a shared library that exports
 //   extern "C" int bopeval_runner_abi_version();          // returns kRunnerAbiVersion
 //   extern "C" void bopeval_register_runners(bopeval::RunnerRegistry* registry);
@@ -19,22 +20,13 @@
 #include <string>
 #include <vector>
 
+#include "dataset/detections.h"
 #include "dataset/results_csv.h"
 
 namespace bopeval {
 
-inline constexpr int kRunnerAbiVersion = 1;
-
-// One record of a BOP'22 default-detections file.
-struct Detection {
-  int scene_id = 0;
-  int im_id = 0;
-  int obj_id = 0;  // category_id
-  double score = 0.0;
-  std::array<double, 4> bbox{0, 0, 0, 0};  // x, y, w, h (pixels)
-  double time = -1.0;                      // detector time (s); -1 when absent; unused
-  int index = 0;                           // position in the file
-};
+// 2: Detection is dataset/detections.h's (with the optional segmentation).
+inline constexpr int kRunnerAbiVersion = 2;
 
 // What a runner is configured from (once, before any image).
 struct RunnerConfig {

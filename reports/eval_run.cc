@@ -8,10 +8,10 @@
 #include <limits>
 #include <set>
 
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "dataset/bop_dataset.h"
-#include "dataset/input_error.h"
 #include "dataset/model.h"
-#include "dataset/numeric.h"
 #include "eval/error_records.h"
 #include "eval/error_type.h"
 

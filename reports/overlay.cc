@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "eval/error_records.h"
 #include "eval/error_type.h"

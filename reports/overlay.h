@@ -27,16 +27,6 @@
 
 namespace bopeval {
 
-// Row-major 8-bit RGB.
-struct RgbImage {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> data;  // 3 * width * height
-  std::uint8_t* at(int x, int y) { return &data[3 * (static_cast<size_t>(y) * width + x)]; }
-  const std::uint8_t* at(int x, int y) const {
-    return &data[3 * (static_cast<size_t>(y) * width + x)];
-  }
-};
-
 using RgbColour = std::array<std::uint8_t, 3>;
 
 // Borders of the nonzero region of a mask (outer ones and holes), each a closed chain of

@@ -8,7 +8,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "reports/html.h"
 

@@ -1,4 +1,4 @@
-# The ablation driver (model_runner/ablation.h) and `bopeval ablate` (cli/ablate_command.cc).
+# The ablation driver (ablation/ablation.h) and `bopeval ablate` (cli/ablate_command.cc).
 bopeval_add_test(ablation_test
   SOURCES ablation_test.cc
   LIBS bopeval_ablation bopeval_cli bopeval_model_runner bopeval_reports bopeval_eval

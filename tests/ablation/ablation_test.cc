@@ -1,7 +1,7 @@
-// The ablation driver (model_runner/ablation.h) on a small `bopeval synth` dataset: csv
+// The ablation driver (ablation/ablation.h) on a small `bopeval synth` dataset: csv
 // variants (the synthetic predictions and a noisier copy) and the MRC-Net fixture networks
 // with TTA on and off, scored and reported side by side; determinism; bad configs.
-#include "model_runner/ablation.h"
+#include "ablation/ablation.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,11 +12,11 @@
 #include <system_error>
 
 #include "cli/ablate_command.h"
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "dataset/detections.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
-#include "model_runner/detections.h"
-#include "render/synth.h"
+#include "synth/synth.h"
 
 namespace bopeval {
 namespace {

@@ -1,2 +1,9 @@
+# The bopeval binary end to end.
 bopeval_add_test(cli_test SOURCES cli_test.cc LIBS bopeval_dataset fmt::fmt)
 add_dependencies(cli_test bopeval)
+
+# The subcommands' glue in-process, each on a CLI11 app of its own.
+bopeval_add_test(cli_glue_test
+  SOURCES paper_commands_test.cc run_command_test.cc
+  LIBS bopeval_cli bopeval_model_runner bopeval_eval bopeval_dataset CLI11::CLI11 TBB::tbb
+       fmt::fmt)

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "dataset/json_io.h"
-#include "tests/support/command.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 
 namespace bopeval {
 namespace {

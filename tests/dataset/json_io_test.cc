@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 
 namespace bopeval {
 namespace {

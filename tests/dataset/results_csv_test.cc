@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 
 namespace bopeval {
 namespace {

@@ -1,1 +1,5 @@
-bopeval_add_test(eval_test SOURCES golden_parity_test.cc scores_stage_test.cc LIBS bopeval_eval fmt::fmt)
+# The golden LM-O BOP'24 files are stored gzip-compressed (tests/data/lmo_bop24).
+find_package(ZLIB REQUIRED)
+bopeval_add_test(eval_test
+  SOURCES golden_parity_test.cc scores_stage_test.cc bop24_test.cc paper_metrics_test.cc
+  LIBS bopeval_eval ZLIB::ZLIB fmt::fmt)

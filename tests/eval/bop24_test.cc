@@ -14,8 +14,8 @@
 #include <fstream>
 #include <set>
 
+#include "core/numeric.h"
 #include "dataset/json_io.h"
-#include "dataset/numeric.h"
 #include "eval/errors_stage.h"
 
 namespace bopeval {

@@ -13,9 +13,9 @@
 #include <fstream>
 #include <limits>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "dataset/json_io.h"
-#include "dataset/numeric.h"
 #include "eval/scores_stage.h"
 
 namespace bopeval {

@@ -4,23 +4,19 @@ target_include_directories(bopeval_test_runner_plugin PRIVATE ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_test_runner_plugin PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 add_library(bopeval_test_not_a_plugin MODULE test_not_a_plugin.cc)
 
+# The runner API, registry, plugins, csv/command runners and driver (here), MRC-Net (mrcnet/).
 bopeval_add_test(model_runner_test
-  SOURCES geometry_test.cc mrcnet_fixture_test.cc runner_test.cc
+  SOURCES runner_test.cc mrcnet/geometry_test.cc mrcnet/mrcnet_fixture_test.cc
   LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
 target_compile_definitions(model_runner_test PRIVATE
   BOPEVAL_TEST_PLUGIN="$<TARGET_FILE:bopeval_test_runner_plugin>"
   BOPEVAL_TEST_NOT_A_PLUGIN="$<TARGET_FILE:bopeval_test_not_a_plugin>")
 add_dependencies(model_runner_test bopeval_test_runner_plugin bopeval_test_not_a_plugin)
 
-# The `bopeval run` glue, on a CLI11 app of its own (cli/main.cc is not needed).
-bopeval_add_test(run_command_test
-  SOURCES run_command_test.cc
-  LIBS bopeval_cli bopeval_model_runner bopeval_eval bopeval_dataset CLI11::CLI11 fmt::fmt TBB::tbb)
-
 # `bopeval synth` + `bopeval run --runner mrcnet --eval` through the binary, on the synth
 # fixture network (tests/data/mrcnet_synth_fixture), TTA on and off.
 bopeval_add_test(mrcnet_synth_test
-  SOURCES mrcnet_synth_test.cc
+  SOURCES mrcnet/mrcnet_synth_test.cc
   LIBS bopeval_dataset fmt::fmt)
 add_dependencies(mrcnet_synth_test bopeval)
 
@@ -29,6 +25,6 @@ add_dependencies(mrcnet_synth_test bopeval)
 # and libtorch found.
 if(BOPEVAL_HAVE_TORCH)
   bopeval_add_test(torch_backend_test
-    SOURCES torch_backend_test.cc
+    SOURCES mrcnet/torch_backend_test.cc
     LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
 endif()

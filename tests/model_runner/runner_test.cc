@@ -4,10 +4,10 @@
 
 #include <fstream>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "dataset/detections.h"
 #include "dataset/json_io.h"
 #include "model_runner/csv_runner.h"
-#include "model_runner/detections.h"
 #include "model_runner/driver.h"
 #include "model_runner/registry.h"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "test_util.h"
 

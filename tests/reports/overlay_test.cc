@@ -8,8 +8,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/input_error.h"
 #include "dataset/bop_dataset.h"
-#include "dataset/input_error.h"
 #include "dataset/json_io.h"
 #include "dataset/model.h"
 #include "dataset/results_csv.h"

@@ -13,9 +13,9 @@
 #include <set>
 #include <sstream>
 
-#include "dataset/input_error.h"
+#include "core/input_error.h"
+#include "core/numeric.h"
 #include "dataset/json_io.h"
-#include "dataset/numeric.h"
 #include "test_util.h"
 
 namespace bopeval {

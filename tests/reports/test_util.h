@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "tests/support/command.h"
+#include "tests/test_support.h"
 
 namespace bopeval::testing {
 

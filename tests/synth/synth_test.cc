@@ -1,7 +1,7 @@
-// The synthetic dataset generator (render/synth.h, render/procedural_mesh.h,
+// The synthetic dataset generator (synth/synth.h, synth/procedural_mesh.h,
 // dataset/bop_writers.h, cli/synth_command.h): mesh geometry and symmetries, the files it
 // writes, determinism, and that the evaluation scores its predictions.
-#include "render/synth.h"
+#include "synth/synth.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -20,6 +20,7 @@
 
 #include "cli/synth_command.h"
 #include "dataset/bop_writers.h"
+#include "dataset/detections.h"
 #include "dataset/image.h"
 #include "dataset/json_io.h"
 #include "dataset/model.h"
@@ -29,10 +30,10 @@
 #include "eval/bop19.h"
 #include "eval/eval_data.h"
 #include "metrics/pose_error.h"
-#include "render/procedural_mesh.h"
 #include "render/renderer.h"
-#include "render/synth_random.h"
 #include "symmetry/symmetry.h"
+#include "synth/procedural_mesh.h"
+#include "synth/synth_random.h"
 
 namespace bopeval {
 namespace {
@@ -467,10 +468,10 @@ TEST(BopWriters, CocoRleIsColumnMajorAndRoundTrips) {
   Mask empty = m;
   empty.data.assign(6, 0);
   EXPECT_EQ(MaskToCocoRle(empty).counts, (std::vector<long>{6}));
-  DetectionRecord d;
+  Detection d;
   d.scene_id = 2;
-  d.image_id = 217;
-  d.category_id = 12;
+  d.im_id = 217;
+  d.obj_id = 12;
   d.score = 0.5;
   d.bbox = {1.5, 2, 3, 4};
   d.segmentation = rle;
