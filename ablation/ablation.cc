@@ -230,11 +230,11 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
     vr.total_time_s = s.total_time_s;
 
     EvalOptions eo;
-    eo.datasets_path = config.datasets_path;
+    eo.input.datasets_path = config.datasets_path;
     eo.out_dir = eval_root;
     eo.errors = config.errors;
     eo.quiet = options.quiet;
-    if (!config.split_type.empty()) eo.overrides.split_type = config.split_type;
+    if (!config.split_type.empty()) eo.input.overrides.split_type = config.split_type;
     vr.eval = RunEval(vr.csv, eo);
     vr.eval_dir = vr.eval.result_dir;
     eval_dirs.push_back(vr.eval_dir);

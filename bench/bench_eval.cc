@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     }
   }
   if (csv.empty()) csv = datasets / "results/synth_icmi-test.csv";
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = datasets;
   const ResultFileName name = ParseResultFileName(csv);
   const DatasetData data = LoadDatasetData(name.dataset, name.split, name.split_type, lo);
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   // Whole `bopeval eval` (vsd, mssd, mspd; all files written), all threads.
   {
     EvalOptions opt;
-    opt.datasets_path = datasets;
+    opt.input.datasets_path = datasets;
     opt.out_dir = std::filesystem::temp_directory_path() / "bopeval_bench_eval";
     opt.quiet = true;
     RunEval(csv, opt);  // warm-up

@@ -1,73 +1,76 @@
-#include "cli/gt_info_command.h"
-
+// `bopeval gt-info`: scene_gt_info.json, mask/ and mask_visib/ of a dataset split from its GT
+// poses and test depth (annotate/gt_info_pipeline.h; bop_toolkit's calc_gt_info.py and
+// calc_gt_masks.py).
 #include <cstdio>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "annotate/gt_info_pipeline.h"
-#include "cli/cli_util.h"
+#include "cli/command.h"
 
 namespace bopeval {
+namespace {
 
-struct GtInfoCommand {
-  CLI::App* app = nullptr;
-  std::string datasets_path, dataset, split = "test", split_type, out;
-  std::vector<int> scenes;
-  double delta = 15.0;
-  bool in_place = false, no_masks = false, quiet = false;
-  int threads = 0;
-  std::optional<int> im_width, im_height;
-  std::string model_type;
-};
-
-std::shared_ptr<GtInfoCommand> AddGtInfoCommand(CLI::App& app) {
-  auto c = std::make_shared<GtInfoCommand>();
-  c->app = app.add_subcommand(
-      "gt-info", "scene_gt_info.json, mask/ and mask_visib/ from GT poses and test depth");
-  c->app->add_option("--datasets-path", c->datasets_path, "Folder holding the BOP datasets")
-      ->required()
-      ->check(CLI::ExistingDirectory);
-  c->app->add_option("--dataset", c->dataset, "Dataset name (e.g. lmo)")->required();
-  c->app->add_option("--split", c->split, "Split")->capture_default_str();
-  c->app->add_option("--split-type", c->split_type, "Split type (e.g. primesense)");
-  c->app->add_option("--scenes", c->scenes, "Scene ids (default: every scene folder)");
-  c->app->add_option("--delta", c->delta, "Visibility tolerance in mm (5 for ITODD/PBR)")
-      ->capture_default_str();
-  auto* out = c->app->add_option(
-      "--out", c->out, "Output root: OUT/<dataset>/<split>/<scene>/... (default gt_info)");
-  c->app->add_flag("--in-place", c->in_place, "Write into the dataset's scene folders")
-      ->excludes(out);
-  c->app->add_flag("--no-masks", c->no_masks, "Only scene_gt_info.json, no mask PNGs");
-  c->app->add_option("--model-type", c->model_type,
+class GtInfoCommand : public Command {
+ public:
+  explicit GtInfoCommand(CLI::App* parent)
+      : Command(parent, "gt-info",
+                "scene_gt_info.json, mask/ and mask_visib/ from GT poses and test depth") {
+    app_->add_option("--datasets-path", datasets_path_, "Folder holding the BOP datasets")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    app_->add_option("--dataset", dataset_, "Dataset name (e.g. lmo)")->required();
+    app_->add_option("--split", split_, "Split")->capture_default_str();
+    app_->add_option("--split-type", split_type_, "Split type (e.g. primesense)");
+    app_->add_option("--scenes", scenes_, "Scene ids (default: every scene folder)");
+    app_->add_option("--delta", delta_, "Visibility tolerance in mm (5 for ITODD/PBR)")
+        ->capture_default_str();
+    auto* out = app_->add_option(
+        "--out", out_, "Output root: OUT/<dataset>/<split>/<scene>/... (default gt_info)");
+    app_->add_flag("--in-place", in_place_, "Write into the dataset's scene folders")
+        ->excludes(out);
+    app_->add_flag("--no-masks", no_masks_, "Only scene_gt_info.json, no mask PNGs");
+    app_->add_option("--model-type", model_type_,
                      "Meshes to render: models_<TYPE>/ (e.g. eval); default models/ "
                      "(models_cad/ for T-LESS), as calc_gt_info.py");
-  c->app->add_option("--im-width", c->im_width, "Image width (datasets outside the table)");
-  c->app->add_option("--im-height", c->im_height, "Image height (datasets outside the table)");
-  c->app->add_option("--threads", c->threads, "Worker threads (0 = all cores)");
-  c->app->add_flag("--quiet,-q", c->quiet, "No progress line on stderr");
-  return c;
-}
+    app_->add_option("--im-width", im_width_, "Image width (datasets outside the table)");
+    app_->add_option("--im-height", im_height_, "Image height (datasets outside the table)");
+    AddThreadsAndQuiet();
+  }
 
-int RunGtInfoCommand(const GtInfoCommand& c) {
-  if (!*c.app) return -1;
-  const auto limit = LimitThreads(c.threads);
-  return GuardedRun([&] {
+ private:
+  int Execute() override {
     GtInfoRunOptions o;
-    o.datasets_path = c.datasets_path;
-    o.dataset = c.dataset;
-    o.split = c.split;
-    o.split_type = c.split_type;
-    o.overrides.im_width = c.im_width;
-    o.overrides.im_height = c.im_height;
-    o.scenes = c.scenes;
-    o.out_dir = c.out;
-    o.in_place = c.in_place;
-    o.model_type = c.model_type;
-    o.gt_info.delta = c.delta;
-    o.gt_info.compute_masks = !c.no_masks;
-    o.quiet = c.quiet;
+    o.datasets_path = datasets_path_;
+    o.dataset = dataset_;
+    o.split = split_;
+    o.split_type = split_type_;
+    o.overrides.im_width = im_width_;
+    o.overrides.im_height = im_height_;
+    o.scenes = scenes_;
+    o.out_dir = out_;
+    o.in_place = in_place_;
+    o.model_type = model_type_;
+    o.gt_info.delta = delta_;
+    o.gt_info.compute_masks = !no_masks_;
+    o.quiet = quiet_;
     std::printf("%s\n", RunGtInfo(o).c_str());
     return 0;
-  });
+  }
+
+  std::string datasets_path_, dataset_, split_ = "test", split_type_, out_;
+  std::vector<int> scenes_;
+  double delta_ = 15.0;
+  bool in_place_ = false, no_masks_ = false;
+  std::optional<int> im_width_, im_height_;
+  std::string model_type_;
+};
+
+}  // namespace
+
+void AddGtInfoCommand(CLI::App* app, CommandList* commands) {
+  commands->push_back(std::make_unique<GtInfoCommand>(app));
 }
 
 }  // namespace bopeval

@@ -9,38 +9,11 @@
 #include <memory>
 #include <stdexcept>
 
-#include "cli/cli_util.h"
+#include "cli/command.h"
 #include "core/input_error.h"
 #include "synth/synth.h"
 
 namespace bopeval {
-
-SynthCommand::SynthCommand(CLI::App* app) {
-  sub_ = app->add_subcommand(
-      "synth", "Write a synthetic BOP dataset with predictions and detections (for testing)");
-  sub_->add_option("--out", args_.out,
-                   "Output folder: DIR/<dataset>/ (a --datasets-path), DIR/results/, "
-                   "DIR/detections/")
-      ->required();
-  sub_->add_option("--dataset", args_.dataset, "Dataset name (folder and result file name)")
-      ->capture_default_str();
-  sub_->add_option("--seed", args_.seed, "Random seed (same seed, same bytes)")
-      ->capture_default_str();
-  sub_->add_option("--scenes", args_.scenes, "Test scenes")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 999999));
-  sub_->add_option("--images", args_.images, "Images per scene")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 999999));
-  sub_->add_option("--objects", args_.objects,
-                   "Objects (1 cup, 2 box, 3 bracket, 4 stone, 5 mug, 6 cylinder, 7+ repeat "
-                   "the kinds at other sizes)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 999));
-  sub_->add_option("--threads", args_.threads, "Worker threads (0 = all cores)")
-      ->capture_default_str();
-  sub_->add_flag("--quiet,-q", args_.quiet, "No progress lines on stderr");
-}
 
 std::string RunSynth(const SynthCommandArgs& a) {
   namespace fs = std::filesystem;
@@ -101,12 +74,49 @@ std::string RunSynth(const SynthCommandArgs& a) {
   return text;
 }
 
-int SynthCommand::Run() const {
-  const auto limit = LimitThreads(args_.threads);
-  return GuardedRun([&] {
-    std::fputs(RunSynth(args_).c_str(), stdout);
+namespace {
+
+class SynthCommand : public Command {
+ public:
+  explicit SynthCommand(CLI::App* parent)
+      : Command(parent, "synth",
+                "Write a synthetic BOP dataset with predictions and detections (for testing)") {
+    app_->add_option("--out", args_.out,
+                     "Output folder: DIR/<dataset>/ (a --datasets-path), DIR/results/, "
+                     "DIR/detections/")
+        ->required();
+    app_->add_option("--dataset", args_.dataset, "Dataset name (folder and result file name)")
+        ->capture_default_str();
+    app_->add_option("--seed", args_.seed, "Random seed (same seed, same bytes)")
+        ->capture_default_str();
+    app_->add_option("--scenes", args_.scenes, "Test scenes")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 999999));
+    app_->add_option("--images", args_.images, "Images per scene")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 999999));
+    app_->add_option("--objects", args_.objects,
+                     "Objects (1 cup, 2 box, 3 bracket, 4 stone, 5 mug, 6 cylinder, 7+ repeat "
+                     "the kinds at other sizes)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 999));
+    AddThreadsAndQuiet("No progress lines on stderr");
+  }
+
+ private:
+  int Execute() override {
+    SynthCommandArgs a = args_;
+    a.quiet = quiet_;
+    std::fputs(RunSynth(a).c_str(), stdout);
     return 0;
-  });
+  }
+  SynthCommandArgs args_;
+};
+
+}  // namespace
+
+void AddSynthCommand(CLI::App* app, CommandList* commands) {
+  commands->push_back(std::make_unique<SynthCommand>(app));
 }
 
 }  // namespace bopeval

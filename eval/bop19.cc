@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "core/input_error.h"
 #include "core/numeric.h"
 #include "dataset/json_io.h"
@@ -23,13 +25,10 @@ double ResolveVsdDelta(const DatasetData& data, const EvalOptions& opt) {
 bool NeedsMeshes(const std::vector<ErrorType>& types) { return !types.empty(); }
 
 DatasetData LoadForResults(const ResultFileName& name, const EvalOptions& opt, bool meshes) {
-  DatasetLoadOptions lo;
-  lo.datasets_path = opt.datasets_path;
-  lo.targets_filename = opt.targets_filename;
-  lo.overrides = opt.overrides;
-  lo.load_meshes = meshes;
-  lo.symmetry = opt.symmetry;
-  return LoadDatasetData(name.dataset, name.split, name.split_type, lo);
+  opt.Check();
+  DatasetOptions input = opt.input;
+  input.load_meshes = meshes;
+  return LoadDatasetData(name.dataset, name.split, name.split_type, input);
 }
 
 // Scores one error set for all its thresholds; queues the matches/scores files.
@@ -135,11 +134,23 @@ Json EvalSummary::SummaryJson() const {
   return j;
 }
 
+void EvalOptions::Check() const {
+  input.Check();
+  if (errors.empty()) throw std::invalid_argument("--errors: no error type");
+  if (n_top < -1) throw std::invalid_argument(fmt::format("--n-top: {} is below -1", n_top));
+  if (!(visib_gt_min == -1 || (visib_gt_min >= 0 && visib_gt_min <= 1)))
+    throw std::invalid_argument(
+        fmt::format("--visib-gt-min: {} is neither -1 nor in [0, 1]", visib_gt_min));
+  if (vsd_delta && !(std::isfinite(*vsd_delta) && *vsd_delta > 0))
+    throw std::invalid_argument(
+        fmt::format("--vsd-delta: {} mm is not a finite value > 0", *vsd_delta));
+}
+
 std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& results_csv,
                                              const EvalOptions& opt) {
   const ResultFileName name = ParseResultFileName(results_csv);
   const DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors));
-  const ResultsData results = LoadResults(results_csv, data, opt.csv);
+  const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
   const std::filesystem::path result_dir = opt.out_dir / name.result_name;
   std::optional<Renderer> renderer;
   std::vector<ErrorFolder> folders;  // all computed before anything is written
@@ -160,7 +171,7 @@ std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& result
 EvalSummary RunEval(const std::filesystem::path& results_csv, const EvalOptions& opt) {
   const ResultFileName name = ParseResultFileName(results_csv);
   const DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors));
-  const ResultsData results = LoadResults(results_csv, data, opt.csv);
+  const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
   EvalSummary summary;
   summary.result_name = name.result_name;
   summary.result_dir = opt.out_dir / name.result_name;
@@ -205,7 +216,7 @@ EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOpti
   summary.average_time_per_image = -1;
   if (opt.times_csv) {
     summary.average_time_per_image =
-        CheckTimings(LoadResultsCsv(*opt.times_csv, opt.csv), opt.times_csv->string())
+        CheckTimings(LoadResultsCsv(*opt.times_csv, opt.input.csv), opt.times_csv->string())
             .average_per_image;
   }
   files.push_back({result_dir / "scores_bop19.json", BopJsonText(summary.Bop19Json())});

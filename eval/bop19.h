@@ -16,20 +16,20 @@
 namespace bopeval {
 
 struct EvalOptions {
-  std::filesystem::path datasets_path;
+  DatasetOptions input;  // datasets, targets (test_targets_bop19.json), overrides, CSV checks
   std::filesystem::path out_dir = "eval";
   std::vector<ErrorType> errors = {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd};
-  std::string targets_filename = "test_targets_bop19.json";
-  DatasetOverrides overrides;
-  int n_top = -1;
-  double visib_gt_min = -1;
+  int n_top = -1;            // estimates per target: -1 = inst_count, 0 = all
+  double visib_gt_min = -1;  // -1: the BOP'19 rule
   std::optional<double> vsd_delta;
-  SymmetryOptions symmetry;
-  CsvOptions csv;
   bool quiet = false;
   bool write_matches = true;
   // `scores` only: the results CSV, to read the per-image times from.
   std::optional<std::filesystem::path> times_csv;
+
+  // input.Check(), plus: at least one error type, n_top >= -1, visib_gt_min -1 or in [0, 1],
+  // vsd_delta finite and > 0. Throws std::invalid_argument naming the option.
+  void Check() const;
 };
 
 struct ErrorTypeScores {

@@ -356,16 +356,12 @@ std::string Bop24MapCsvText(const Bop24TypeScores& t, const std::vector<int>& ob
 Bop24Summary RunBop24(const std::filesystem::path& results_csv, const Bop24Options& opt) {
   CheckSpecs(opt.errors);
   const ResultFileName name = ParseResultFileName(results_csv);
-  DatasetLoadOptions lo;
-  lo.datasets_path = opt.datasets_path;
-  lo.targets_filename = opt.targets_filename;
-  lo.overrides = opt.overrides;
-  lo.load_meshes = true;
-  lo.symmetry = opt.symmetry;
+  DatasetOptions input = opt.input;
+  input.load_meshes = true;
   const DatasetData data =
-      WithGtObjectTargets(LoadDatasetData(name.dataset, name.split, name.split_type, lo));
+      WithGtObjectTargets(LoadDatasetData(name.dataset, name.split, name.split_type, input));
   // Validates every row against the dataset; then the per-image cap.
-  const ResultsData all = LoadResults(results_csv, data, opt.csv);
+  const ResultsData all = LoadResults(results_csv, data, opt.input.csv);
   const int cap = opt.max_estimates_per_image.value_or(DefaultMaxEstimatesPerImage(name.dataset));
   if (cap <= 0) throw std::invalid_argument("the per-image estimate cap must be > 0");
   ResultsData capped;
@@ -409,20 +405,17 @@ Bop24Summary ScoreBop24FromErrors(const std::filesystem::path& result_dir_in,
   const ResultFileName name = ParseResultFileName(result_dir.filename().string() + ".csv");
   DatasetData data;
   if (opt.gt_from_matches) {
+    opt.input.Check();
     const DatasetParams params = GetDatasetParams(name.dataset, name.split, name.split_type,
-                                                  opt.overrides, opt.datasets_path);
-    const BopPaths paths(opt.datasets_path, params);
+                                                  opt.input.overrides, opt.input.datasets_path);
+    const BopPaths paths(opt.input.datasets_path, params);
     data = ScoringDataFromMatchesFile(*opt.gt_from_matches, name.dataset, name.split,
-                                      name.split_type, paths.ModelsInfo(), opt.overrides);
-    data.datasets_path = opt.datasets_path;
+                                      name.split_type, paths.ModelsInfo(), opt.input.overrides);
+    data.datasets_path = opt.input.datasets_path;
   } else {
-    DatasetLoadOptions lo;
-    lo.datasets_path = opt.datasets_path;
-    lo.targets_filename = opt.targets_filename;
-    lo.overrides = opt.overrides;
-    lo.load_meshes = false;
-    lo.symmetry = opt.symmetry;
-    data = WithGtObjectTargets(LoadDatasetData(name.dataset, name.split, name.split_type, lo));
+    DatasetOptions input = opt.input;
+    input.load_meshes = false;
+    data = WithGtObjectTargets(LoadDatasetData(name.dataset, name.split, name.split_type, input));
   }
   std::map<ErrorType, ErrorSet> sets;
   for (ErrorType t : DistinctTypes(opt.errors))
@@ -436,7 +429,7 @@ Bop24Summary ScoreBop24FromErrors(const std::filesystem::path& result_dir_in,
   } else if (opt.times_csv) {
     const int cap = opt.max_estimates_per_image.value_or(DefaultMaxEstimatesPerImage(name.dataset));
     summary.average_time_per_image =
-        CheckTimings(CapEstimatesPerImage(LoadResultsCsv(*opt.times_csv, opt.csv), cap),
+        CheckTimings(CapEstimatesPerImage(LoadResultsCsv(*opt.times_csv, opt.input.csv), cap),
                      opt.times_csv->string())
             .average_per_image;
   }

@@ -75,14 +75,18 @@ enum class Bop24Means {
   kPandas,
 };
 
+// The BOP'24 input defaults: DatasetOptions with test_targets_bop24.json.
+inline DatasetOptions Bop24DefaultInput() {
+  DatasetOptions o;
+  o.targets_filename = "test_targets_bop24.json";
+  return o;
+}
+
 struct Bop24Options {
-  std::filesystem::path datasets_path;
+  // Datasets, targets, overrides, CSV checks.
+  DatasetOptions input = Bop24DefaultInput();
   // RunBop24: outputs go to out_dir/<result_name>/.
   std::filesystem::path out_dir = "eval";
-  std::string targets_filename = "test_targets_bop24.json";
-  DatasetOverrides overrides;
-  SymmetryOptions symmetry;
-  CsvOptions csv;
   std::vector<Bop24ErrorSpec> errors = Bop24DefaultErrors();
   double visib_gt_min = 0.1;
   Bop24Means means = Bop24Means::kNumpy;

@@ -4,13 +4,55 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
 
 #include "core/input_error.h"
 
 namespace bopeval {
 
+namespace {
+
+void CheckIds(const std::optional<std::vector<int>>& ids, const char* option) {
+  if (!ids) return;
+  std::vector<int> sorted = *ids;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t i = 0; i < sorted.size(); ++i) {
+    if (sorted[i] < 0)
+      throw std::invalid_argument(fmt::format("{}: id {} is negative", option, sorted[i]));
+    if (i && sorted[i] == sorted[i - 1])
+      throw std::invalid_argument(fmt::format("{}: id {} is given twice", option, sorted[i]));
+  }
+}
+
+}  // namespace
+
+void DatasetOptions::Check() const {
+  if (datasets_path.empty()) throw std::invalid_argument("--datasets-path: not set");
+  if (targets_filename.empty()) throw std::invalid_argument("--targets-filename: empty");
+  if (!std::isfinite(csv.rotation_tolerance) || csv.rotation_tolerance < 0)
+    throw std::invalid_argument(
+        fmt::format("--rotation-tolerance: {} is not a finite value >= 0", csv.rotation_tolerance));
+  if (!(symmetry.max_sym_disc_step > 0 && symmetry.max_sym_disc_step <= std::numbers::pi))
+    throw std::invalid_argument(
+        fmt::format("--max-sym-disc-step: {} rad is not in (0, pi]", symmetry.max_sym_disc_step));
+  if (overrides.im_width && *overrides.im_width <= 0)
+    throw std::invalid_argument(fmt::format("--im-width: {} is not positive", *overrides.im_width));
+  if (overrides.im_height && *overrides.im_height <= 0)
+    throw std::invalid_argument(
+        fmt::format("--im-height: {} is not positive", *overrides.im_height));
+  if (overrides.vsd_delta && !(std::isfinite(*overrides.vsd_delta) && *overrides.vsd_delta > 0))
+    throw std::invalid_argument(
+        fmt::format("--vsd-delta: {} mm is not a finite value > 0", *overrides.vsd_delta));
+  CheckIds(overrides.symmetric_obj_ids, "--sym-obj-ids");
+  CheckIds(overrides.obj_ids, "--obj-ids");
+  CheckIds(overrides.scene_ids, "scene ids");
+}
+
 DatasetData LoadDatasetData(const std::string& dataset, const std::string& split,
-                            const std::string& split_type, const DatasetLoadOptions& opt) {
+                            const std::string& split_type, const DatasetOptions& opt) {
+  opt.Check();
   DatasetData d;
   d.datasets_path = opt.datasets_path;
   d.params = GetDatasetParams(dataset, split, split_type, opt.overrides, opt.datasets_path);

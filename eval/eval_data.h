@@ -24,12 +24,23 @@ struct SceneData {
   SceneGtInfo gt_info;
 };
 
-struct DatasetLoadOptions {
+// The input side that every protocol shares (BOP'19, BOP'24, the paper metrics, overlays):
+// where the datasets are, the targets file, overrides of bop_toolkit's dataset table, the
+// sampling of continuous symmetries and the checks of the results CSV. Each protocol's
+// options struct holds one (`input`).
+struct DatasetOptions {
   std::filesystem::path datasets_path;
+  // In the dataset folder, or a path (e.g. a keyframe list).
   std::string targets_filename = "test_targets_bop19.json";
   DatasetOverrides overrides;
-  bool load_meshes = true;  // models_eval PLYs (not needed to score existing error files)
   SymmetryOptions symmetry;
+  CsvOptions csv;
+  bool load_meshes = true;  // models_eval PLYs (not needed to score existing error files)
+
+  // Throws std::invalid_argument naming the option: no datasets path, an empty targets file
+  // name, a rotation tolerance that is negative or not finite, a symmetry step outside
+  // (0, pi], an image size override <= 0, a negative or duplicated object id.
+  void Check() const;
 };
 
 // The dataset side: parameters, models, symmetries, targets, target scenes.
@@ -46,7 +57,7 @@ struct DatasetData {
 };
 
 DatasetData LoadDatasetData(const std::string& dataset, const std::string& split,
-                            const std::string& split_type, const DatasetLoadOptions& opt);
+                            const std::string& split_type, const DatasetOptions& opt);
 
 // Estimates grouped by (scene, im, obj) in file order: the position is est_id.
 using EstimateKey = std::tuple<int, int, int>;

@@ -116,7 +116,7 @@ ErrorSet MakeSet(const std::vector<EstErrors>& raw, const DatasetData& data, Met
 }
 
 void CheckTargets(const DatasetData& data, const PaperOptions& opt) {
-  const std::string file = data.paths().Targets(opt.targets_filename).string();
+  const std::string file = data.paths().Targets(opt.input.targets_filename).string();
   for (const SceneTargets& st : data.targets) {
     for (const ImageTargets& it : st.images) {
       if (it.objects.empty())
@@ -394,7 +394,7 @@ Json PaperSummary::ToJson() const {
   Json j = Json::object();
   Json set = Json::object();
   set["dataset"] = dataset;
-  set["targets_filename"] = options.targets_filename;
+  set["targets_filename"] = options.input.targets_filename;
   set["sym_convention"] =
       options.symmetric_obj_ids ? std::string("custom") : SymConventionName(options.sym_convention);
   set["symmetric_obj_ids"] = symmetric_obj_ids;
@@ -449,14 +449,11 @@ Json PaperSummary::ToJson() const {
 
 PaperSummary RunPaperMetrics(const std::filesystem::path& results_csv, const PaperOptions& opt) {
   const ResultFileName name = ParseResultFileName(results_csv);
-  DatasetLoadOptions lo;
-  lo.datasets_path = opt.datasets_path;
-  lo.targets_filename = opt.targets_filename;
-  lo.overrides = opt.overrides;
-  lo.load_meshes = true;
-  const DatasetData data = LoadDatasetData(name.dataset, name.split, name.split_type, lo);
+  DatasetOptions input = opt.input;
+  input.load_meshes = true;
+  const DatasetData data = LoadDatasetData(name.dataset, name.split, name.split_type, input);
   ResolveSymmetricObjIds(data.params, opt);  // fail before the errors
-  const ResultsData results = LoadResults(results_csv, data, opt.csv);
+  const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
   PaperSummary s = ComputePaperMetrics(data, results, opt);
   s.output_path = opt.out_dir / name.result_name / opt.OutputFileName();
   WriteFileAtomic(s.output_path, BopJsonText(s.ToJson()));

@@ -87,12 +87,9 @@ struct VocapResult {
 VocapResult VocapAuc(const std::vector<double>& errors_m, double max_m = 0.1);
 
 struct PaperOptions {
-  std::filesystem::path datasets_path;
+  // Datasets, targets (BOP'19 format with inst_count; e.g. a keyframe list), CSV checks.
+  DatasetOptions input;
   std::filesystem::path out_dir = "eval";  // writes out_dir/<result_name>/<OutputFileName()>
-  // In the dataset folder, or an absolute path (e.g. a keyframe list).
-  std::string targets_filename = "test_targets_bop19.json";
-  DatasetOverrides overrides;
-  CsvOptions csv;
   SymConvention sym_convention = SymConvention::kAuto;
   std::optional<std::vector<int>> symmetric_obj_ids;  // replaces the convention's list
   AucVariant auc = AucVariant::kVocap;

@@ -108,7 +108,7 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
   std::vector<ImageScore> ranked = RankImages(run, rank_type);
   if (static_cast<int>(ranked.size()) > opt.num_images) ranked.resize(opt.num_images);
 
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = datasets_path;
   lo.targets_filename = opt.targets_filename;
   lo.overrides = opt.overrides;

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "cli/ablate_command.h"
+#include "cli/command.h"
 #include "core/input_error.h"
 #include "dataset/detections.h"
 #include "dataset/json_io.h"
@@ -329,21 +329,7 @@ TEST(Ablation, RunnerOptionErrorNamesTheVariant) {
   }
 }
 
-int RunCli(std::vector<std::string> argv) {
-  CLI::App app;
-  AblateCommandArgs args;
-  CLI::App* cmd = AddAblateCommand(&app, &args);
-  argv.insert(argv.begin(), "bopeval");
-  std::vector<const char*> c;
-  for (const auto& s : argv) c.push_back(s.c_str());
-  try {
-    app.parse(static_cast<int>(c.size()), c.data());
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  EXPECT_TRUE(*cmd);
-  return RunAblateCommand(args);
-}
+int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
 
 TEST(Ablation, Command) {
   const fs::path config = WriteConfig(BaseConfig(), "cli.json");

@@ -110,6 +110,25 @@ TEST(Cli, BadCsvRows) {
   }
 }
 
+TEST(Cli, OptionValuesAreChecked) {
+  const fs::path d = Fresh("options");
+  const std::string eval = EvalArgs(kDev, kCsv);
+  ExpectBadInput(eval + " --sym-obj-ids a,b", d,
+                 "bopeval: error: --sym-obj-ids: 'a' is not an integer");
+  ExpectBadInput(eval + " --sym-obj-ids 99999999999", d,
+                 "bopeval: error: --sym-obj-ids: '99999999999' is not an integer");
+  ExpectBadInput(eval + " --obj-ids 1,x", d, "bopeval: error: --obj-ids: 'x' is not an integer");
+  ExpectBadInput(eval + " --vsd-delta -1", d, "bopeval: error: --vsd-delta: -1 mm");
+  ExpectBadInput(eval + " --rotation-tolerance nan", d, "bopeval: error: --rotation-tolerance");
+  ExpectBadInput(eval + " --im-width 0", d, "bopeval: error: --im-width: 0 is not positive");
+  ExpectBadInput("paper --datasets-path " + kDev.string() + " --results " + kCsv.string() +
+                     " --sym-obj-ids 1,b",
+                 d, "bopeval: error: --sym-obj-ids: 'b' is not an integer");
+  ExpectBadInput("bop24 --datasets-path " + kDev.string() + " --results " + kCsv.string() +
+                     " --targets-filename test_targets_bop19.json --obj-ids ,z",
+                 d, "bopeval: error: --obj-ids: 'z' is not an integer");
+}
+
 TEST(Cli, MissingAndMalformedFiles) {
   const fs::path d = Fresh("missing");
   {

@@ -1,13 +1,12 @@
-// The `bop24` and `paper` subcommands (cli/paper_commands.h), parsed and run
-// in-process as cli/main.cc does.
-#include "cli/paper_commands.h"
-
+// The `bop24` and `paper` subcommands (cli/paper_commands.cc), parsed and run in-process
+// through BopevalMain (cli/command.h) as cli/main.cc does.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "cli/command.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {
@@ -27,25 +26,10 @@ fs::path TempDir(const std::string& name) {
   return d;
 }
 
-// Parses argv like main() and runs; -1 when no paper subcommand was chosen.
-int RunCli(std::vector<std::string> argv) {
-  CLI::App app{"test"};
-  app.require_subcommand(1);
-  app.add_subcommand("other", "a subcommand of main.cc");
-  PaperCommandArgs args;
-  AddPaperCommands(app, &args);
-  std::vector<const char*> c{"bopeval"};
-  for (const std::string& s : argv) c.push_back(s.c_str());
-  try {
-    app.parse(static_cast<int>(c.size()), c.data());
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  const std::optional<int> rc = RunPaperCommands(args);
-  return rc ? *rc : -1;
-}
+// Parses and runs argv as the bopeval binary does, in-process.
+int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
 
-TEST(PaperCommands, OtherSubcommandIsNotOurs) { EXPECT_EQ(RunCli({"other"}), -1); }
+TEST(PaperCommands, UnknownSubcommandIsAUsageError) { EXPECT_EQ(RunCli({"other"}), 2); }
 
 TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
   const fs::path dir = TempDir("cli_bop24");

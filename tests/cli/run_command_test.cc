@@ -1,8 +1,7 @@
-// `bopeval run` glue (cli/run_command.cc) on a CLI11 app of its own.
-#include "cli/run_command.h"
-
+// `bopeval run` (cli/run_command.cc), in-process through BopevalMain.
 #include <gtest/gtest.h>
 
+#include "cli/command.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 
@@ -12,21 +11,7 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
 
-int RunCli(std::vector<std::string> argv) {
-  CLI::App app;
-  RunCommandArgs args;
-  CLI::App* run = AddRunCommand(&app, &args);
-  argv.insert(argv.begin(), "bopeval");
-  std::vector<const char*> c;
-  for (const auto& s : argv) c.push_back(s.c_str());
-  try {
-    app.parse(static_cast<int>(c.size()), c.data());
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  EXPECT_TRUE(*run);
-  return RunRunCommand(args);
-}
+int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
 
 TEST(RunCommand, MrcNetWritesBopCsv) {
   const fs::path out = fs::temp_directory_path() / "bopeval_runcmd" / "mrcnet_lmo-test.csv";

@@ -161,7 +161,7 @@ class LmoGolden : public ::testing::Test {
     std::ofstream(*dir_ / "gt.json")
         << ReadGz(kLmoRef / "error=mssd_ntop=0/matches_th=0.050_min-visib=0.100.json.gz");
     Bop24Options o;
-    o.datasets_path = kLmo / "datasets";
+    o.input.datasets_path = kLmo / "datasets";
     o.errors = Bop24PoseDetrErrors();
     o.means = Bop24Means::kPandas;  // the golden run is eval_bop24_posedetr.py's
     o.gt_from_matches = *dir_ / "gt.json";
@@ -334,7 +334,7 @@ std::vector<Estimate> GtEstimates(const DatasetData& data) {
 }
 
 DatasetData GoldenDev() {
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = kDev;
   lo.load_meshes = false;
   return LoadDatasetData("icmi", "test", "", lo);
@@ -358,9 +358,9 @@ TEST(RunBop24, GroundTruthCsvGivesMapOne) {
   const fs::path csv = dir / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   Bop24Options o;
-  o.datasets_path = kDev;
+  o.input.datasets_path = kDev;
   o.out_dir = dir / "eval";
-  o.targets_filename = "test_targets_bop19.json";  // used as an image list
+  o.input.targets_filename = "test_targets_bop19.json";  // used as an image list
   o.quiet = true;
   const Bop24Summary s = RunBop24(csv, o);
   const Json j = s.Bop24Json();
@@ -402,9 +402,9 @@ TEST(RunBop24, CapAppliesBeforeEstIds) {
   const fs::path csv = dir / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   Bop24Options o;
-  o.datasets_path = kDev;
+  o.input.datasets_path = kDev;
   o.out_dir = dir / "eval";
-  o.targets_filename = "test_targets_bop19.json";
+  o.input.targets_filename = "test_targets_bop19.json";
   o.errors = {Bop24DefaultErrors()[0]};
   o.max_estimates_per_image = 1;
   o.quiet = true;
@@ -430,10 +430,10 @@ TEST(RunBop24, CapAppliesBeforeEstIds) {
 TEST(RunBop24, YcbvSliceSmoke) {
   const fs::path dir = TempDir("bop24_ycbv");
   Bop24Options o;
-  o.datasets_path = kSlice;
+  o.input.datasets_path = kSlice;
   o.out_dir = dir;
-  o.targets_filename = "test_targets_bop19.json";
-  o.overrides.obj_ids = std::vector<int>{1};  // the slice has obj 1's model only
+  o.input.targets_filename = "test_targets_bop19.json";
+  o.input.overrides.obj_ids = std::vector<int>{1};  // the slice has obj 1's model only
   o.errors = Bop24PoseDetrErrors();           // mssd, mssd_mm, mspd, ad, ad_mm
   o.quiet = true;
   const Bop24Summary s = RunBop24(kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv", o);

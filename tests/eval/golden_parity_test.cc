@@ -30,7 +30,7 @@ fs::path TempDir(const std::string& name) {
 }
 
 DatasetData Golden() {
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = kDev;
   return LoadDatasetData("icmi", "test", "", lo);
 }
@@ -84,7 +84,7 @@ INSTANTIATE_TEST_SUITE_P(Golden, ErrorParity,
 
 TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
   EvalOptions opt;
-  opt.datasets_path = kDev;
+  opt.input.datasets_path = kDev;
   opt.out_dir = TempDir("eval");
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
                 ErrorType::kAdi};
@@ -141,7 +141,7 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
 
 TEST(GoldenScores, FullBop19WithVsd) {
   EvalOptions opt;
-  opt.datasets_path = kDev;
+  opt.input.datasets_path = kDev;
   opt.out_dir = TempDir("bop19");
   opt.quiet = true;  // default errors: vsd, mssd, mspd
   const EvalSummary s = RunEval(kCsv, opt);
@@ -182,7 +182,7 @@ TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {
     }
   }
   EvalOptions opt;
-  opt.datasets_path = kDev;
+  opt.input.datasets_path = kDev;
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd};
   opt.times_csv = kCsv;
   const EvalSummary s = RunScores(dir, opt);
@@ -227,7 +227,7 @@ TEST(GoldenScores, GroundTruthAsEstimatesScoresOne) {
   const fs::path csv = tmp / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   EvalOptions opt;
-  opt.datasets_path = kDev;
+  opt.input.datasets_path = kDev;
   opt.out_dir = tmp / "eval";
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
                 ErrorType::kAdi};

@@ -88,7 +88,7 @@ TEST(PaperSymmetries, Conventions) {
 }
 
 DatasetData GoldenDev() {
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = kDev;
   return LoadDatasetData("icmi", "test", "", lo);
 }
@@ -163,7 +163,7 @@ TEST(PaperMetrics, GroundTruthCsvGivesOne) {
   const fs::path csv = WriteGtCsv(GoldenDev(), dir);
   for (AucVariant v : {AucVariant::kVocap, AucVariant::kGdrnpp}) {
     PaperOptions o;
-    o.datasets_path = kDev;
+    o.input.datasets_path = kDev;
     o.out_dir = dir / "eval";
     o.sym_convention = SymConvention::kBop;
     o.auc = v;
@@ -197,9 +197,9 @@ TEST(PaperMetrics, MissingInstCountIsAnInputError) {
   fs::copy(kSlice, dir / "slice", fs::copy_options::recursive);
   std::ofstream(dir / "slice/ycbv/images_only.json") << R"([{"scene_id": 48, "im_id": 1}])";
   PaperOptions o;
-  o.datasets_path = dir / "slice";
-  o.targets_filename = "images_only.json";
-  o.overrides.obj_ids = std::vector<int>{1};
+  o.input.datasets_path = dir / "slice";
+  o.input.targets_filename = "images_only.json";
+  o.input.overrides.obj_ids = std::vector<int>{1};
   o.quiet = true;
   EXPECT_THROW(RunPaperMetrics(kSliceCsv, o), InputError);
   fs::remove_all(dir);
@@ -212,11 +212,11 @@ class YcbvSlice : public ::testing::TestWithParam<SymConvention> {};
 TEST_P(YcbvSlice, EndToEnd) {
   const fs::path dir = TempDir("paper_ycbv");
   PaperOptions o;
-  o.datasets_path = kSlice;
+  o.input.datasets_path = kSlice;
   o.out_dir = dir;
   // The keyframe list format (GDRNPP's ycbv_test_targets_keyframe.json rows).
-  o.targets_filename = (kSlice / "ycbv/ycbv_test_targets_keyframe_slice.json").string();
-  o.overrides.obj_ids = std::vector<int>{1};
+  o.input.targets_filename = (kSlice / "ycbv/ycbv_test_targets_keyframe_slice.json").string();
+  o.input.overrides.obj_ids = std::vector<int>{1};
   o.sym_convention = GetParam();
   o.write_instances = true;
   o.quiet = true;

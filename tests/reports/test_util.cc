@@ -77,7 +77,7 @@ void BuildEvals(const fs::path& dir) {
   }
   WriteFileAtomic(dir / "noisy_icmi-test.csv", ResultsCsvText(ests));
   EvalOptions opt;
-  opt.datasets_path = datasets;
+  opt.input.datasets_path = datasets;
   opt.out_dir = dir / "eval";
   opt.errors = {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd};
   opt.quiet = true;

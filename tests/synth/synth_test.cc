@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli/command.h"
 #include "cli/synth_command.h"
 #include "dataset/bop_writers.h"
 #include "dataset/detections.h"
@@ -785,16 +786,16 @@ TEST(SynthDetections, FormatBoxesAndMasks) {
 
 EvalOptions EvalOpts(const SynthFixture& f, const std::string& out) {
   EvalOptions o;
-  o.datasets_path = f.root;
+  o.input.datasets_path = f.root;
   o.out_dir = TempDir(out);
-  o.overrides = f.info.Overrides();
+  o.input.overrides = f.info.Overrides();
   o.quiet = true;
   return o;
 }
 
 TEST(SynthEval, DatasetLoadsAndPredictionsScoreBetweenZeroAndOne) {
   const SynthFixture& f = DefaultDataset();
-  DatasetLoadOptions lo;
+  DatasetOptions lo;
   lo.datasets_path = f.root;
   lo.overrides = f.info.Overrides();
   const DatasetData data = LoadDatasetData("synth", "test", "", lo);
@@ -848,37 +849,28 @@ TEST(SynthEval, GroundTruthAsEstimatesScoresExactlyOne) {
 // CLI glue
 
 TEST(SynthCommand, RegistersAndRuns) {
-  CLI::App app;
-  SynthCommand synth(&app);
   const fs::path out = TempDir("cli");
-  std::vector<std::string> argv = {"bopeval", "synth",    "--out",  out.string(), "--dataset",
-                                   "tiny",    "--scenes", "1",      "--images",   "2",
-                                   "--seed",  "3",        "--quiet"};
-  std::vector<char*> cargv;
-  for (auto& a : argv) cargv.push_back(a.data());
-  app.parse(static_cast<int>(cargv.size()), cargv.data());
-  ASSERT_TRUE(synth.selected());
-  EXPECT_EQ(synth.args().seed, 3u);
-  EXPECT_EQ(synth.args().images, 2);
-  const std::string text = RunSynth(synth.args());
+  SynthCommandArgs args;
+  args.out = out.string();
+  args.dataset = "tiny";
+  args.scenes = 1;
+  args.images = 2;
+  args.seed = 3;
+  args.quiet = true;
+  const std::string text = RunSynth(args);
   EXPECT_NE(text.find("results/synth_tiny-test.csv"), std::string::npos) << text;
   EXPECT_NE(text.find("--sym-obj-ids 1,2,6"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(out / "tiny" / "test" / "000001" / "scene_gt.json"));
   EXPECT_TRUE(fs::exists(out / "results" / "synth_tiny-test.labels.json"));
   EXPECT_TRUE(fs::exists(out / "detections" / "synth_tiny-test.json"));
-  EXPECT_EQ(synth.Run(), 0);  // again: replaces its own folder
+  // Through the command line: the same options, again (replaces its own folder).
+  const std::vector<std::string> argv = {"synth", "--out",    out.string(), "--dataset",
+                                         "tiny",  "--scenes", "1",          "--images",
+                                         "2",     "--seed",   "3",          "--quiet"};
+  EXPECT_EQ(BopevalMain(argv), 0);
   // Refuses a folder it did not make.
   WriteFileAtomic(out / "foreign" / "x.txt", "x");
-  SynthCommandArgs bad = synth.args();
-  bad.dataset = "foreign";
-  CLI::App app2;
-  SynthCommand synth2(&app2);
-  std::vector<std::string> argv2 = {"bopeval",   "synth",   "--out",  out.string(),
-                                    "--dataset", "foreign", "--quiet"};
-  std::vector<char*> cargv2;
-  for (auto& a : argv2) cargv2.push_back(a.data());
-  app2.parse(static_cast<int>(cargv2.size()), cargv2.data());
-  EXPECT_EQ(synth2.Run(), 2);
+  EXPECT_EQ(BopevalMain({"synth", "--out", out.string(), "--dataset", "foreign", "--quiet"}), 2);
 }
 
 }  // namespace

@@ -1,0 +1,131 @@
+#include "cli/command.h"
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "core/input_error.h"
+#include "core/progress.h"
+
+namespace bopeval {
+namespace {
+
+const char* Nl() { return ProgressLineOpen() ? "\n" : ""; }
+
+}  // namespace
+
+Command::Command(CLI::App* parent, const std::string& name, const std::string& description)
+    : app_(parent->add_subcommand(name, description)) {}
+
+void Command::AddThreadsAndQuiet(const std::string& quiet_help) {
+  app_->add_option("--threads", threads_, "Worker threads (0 = all cores)")->capture_default_str();
+  app_->add_flag("--quiet,-q", quiet_, quiet_help);
+}
+
+int Command::Run() {
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads_ > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  threads_);
+  try {
+    return Execute();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%sbopeval: error: %s\n", Nl(), e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%sbopeval: error: %s\n", Nl(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%sbopeval: internal error: %s\n", Nl(), e.what());
+    return 3;
+  }
+}
+
+std::vector<int> ParseIdList(const std::string& text, const std::string& option) {
+  std::vector<int> ids;
+  size_t p = 0;
+  while (p <= text.size()) {
+    const size_t c = text.find(',', p);
+    std::string tok = text.substr(p, c == std::string::npos ? std::string::npos : c - p);
+    const size_t b = tok.find_first_not_of(" \t");
+    tok =
+        b == std::string::npos ? std::string() : tok.substr(b, tok.find_last_not_of(" \t") - b + 1);
+    if (!tok.empty()) {
+      errno = 0;
+      char* end = nullptr;
+      const long v = std::strtol(tok.c_str(), &end, 10);
+      if (end != tok.c_str() + tok.size() || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+        throw std::invalid_argument(fmt::format("{}: '{}' is not an integer", option, tok));
+      ids.push_back(static_cast<int>(v));
+    }
+    if (c == std::string::npos) break;
+    p = c + 1;
+  }
+  return ids;
+}
+
+DatasetOptions DatasetArgs::Resolve() const {
+  DatasetOptions o = input;
+  o.overrides.im_width = im_width;
+  o.overrides.im_height = im_height;
+  if (!split_type.empty()) o.overrides.split_type = split_type;
+  if (!obj_ids.empty()) o.overrides.obj_ids = ParseIdList(obj_ids, "--obj-ids");
+  if (!sym_obj_ids.empty())
+    o.overrides.symmetric_obj_ids = ParseIdList(sym_obj_ids, "--sym-obj-ids");
+  o.Check();
+  return o;
+}
+
+void AddDatasetOptions(CLI::App* app, DatasetArgs* a, const DatasetOptionSet& set) {
+  app->add_option("--datasets-path", a->input.datasets_path, "Folder holding the BOP datasets")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  a->input.targets_filename = set.targets_default;
+  app->add_option(set.targets_flag, a->input.targets_filename, set.targets_help)
+      ->capture_default_str();
+  app->add_option("--rotation-tolerance", a->input.csv.rotation_tolerance,
+                  "Max |R^T R - I| element accepted as a rotation")
+      ->capture_default_str();
+  if (set.symmetry)
+    app->add_option("--max-sym-disc-step", a->input.symmetry.max_sym_disc_step,
+                    "Discretisation step of continuous symmetries (rad)")
+        ->capture_default_str();
+  app->add_option("--im-width", a->im_width, "Image width override (unknown datasets)");
+  app->add_option("--im-height", a->im_height, "Image height override (unknown datasets)");
+  app->add_option("--split-type", a->split_type, "Split type override (e.g. primesense)");
+  app->add_option("--obj-ids", a->obj_ids,
+                  "Comma-separated object ids replacing the dataset's list (partial datasets)");
+  if (set.sym_obj_ids)
+    app->add_option("--sym-obj-ids", a->sym_obj_ids,
+                    "Comma-separated symmetric object ids for 'ad' (override)");
+}
+
+int BopevalMain(const std::vector<std::string>& args) {
+  CLI::App app{"bopeval: BOP 6D pose evaluation, numerically identical to bop_toolkit", "bopeval"};
+  app.set_version_flag("--version", std::string(BOPEVAL_VERSION));
+  app.require_subcommand(1);
+  CommandList commands;
+  AddEvalCommands(&app, &commands);
+  AddGtInfoCommand(&app, &commands);
+  AddPaperCommands(&app, &commands);
+  AddSynthCommand(&app, &commands);
+  AddReportCommands(&app, &commands);
+  AddRunCommand(&app, &commands);
+  AddAblateCommand(&app, &commands);
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them reversed
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  for (const auto& c : commands)
+    if (c->selected()) return c->Run();
+  return 2;
+}
+
+}  // namespace bopeval

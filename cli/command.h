@@ -1,0 +1,84 @@
+// The spine of every bopeval subcommand: one Command interface (options registered on
+// construction, Run() after parsing), the shared dataset/input options of the protocols and
+// one checked parser of id lists.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/bop19.h"
+#include "eval/eval_data.h"
+
+namespace bopeval {
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  CLI::App* app() const { return app_; }
+  bool selected() const { return app_->parsed(); }
+  // Execute() with TBB limited to --threads. Bad input (InputError, std::invalid_argument)
+  // prints one line "bopeval: error: ..." and returns 2; any other failure prints
+  // "bopeval: internal error: ..." and returns 3.
+  int Run();
+
+ protected:
+  Command(CLI::App* parent, const std::string& name, const std::string& description);
+  // The work; returns the exit code (0, or 1 for a failed gate).
+  virtual int Execute() = 0;
+  // --threads N (0 = all cores) and --quiet/-q, into threads_ and quiet_.
+  void AddThreadsAndQuiet(const std::string& quiet_help = "No progress line on stderr");
+
+  CLI::App* app_ = nullptr;
+  int threads_ = 0;
+  bool quiet_ = false;
+};
+
+using CommandList = std::vector<std::unique_ptr<Command>>;
+
+// Comma-separated integers ("1,5, 8"; empty items are skipped). Throws std::invalid_argument
+// "OPTION: 'a' is not an integer" for an item that is not one (or is outside int's range).
+std::vector<int> ParseIdList(const std::string& text, const std::string& option);
+
+// Which of the dataset options a subcommand offers.
+struct DatasetOptionSet {
+  std::string targets_flag = "--targets-filename";
+  std::string targets_default = "test_targets_bop19.json";
+  std::string targets_help = "Targets file in the dataset folder";
+  bool symmetry = true;     // --max-sym-disc-step
+  bool sym_obj_ids = true;  // --sym-obj-ids as the dataset override (ad, BOP'24)
+};
+
+// The dataset/input options as given on the command line; ids stay text until Resolve().
+struct DatasetArgs {
+  DatasetOptions input;
+  std::optional<int> im_width, im_height;
+  std::string split_type, obj_ids, sym_obj_ids;
+  // The options with the ids parsed and the overrides set; input.Check() passed.
+  DatasetOptions Resolve() const;
+};
+
+// --datasets-path (required), the targets file, --rotation-tolerance, --max-sym-disc-step,
+// --im-width, --im-height, --split-type, --obj-ids and --sym-obj-ids, as `set` says.
+void AddDatasetOptions(CLI::App* app, DatasetArgs* args, const DatasetOptionSet& set = {});
+
+// The subcommands, each file registering its own (cli/*_command(s).cc).
+void AddEvalCommands(CLI::App* app, CommandList* commands);    // eval, errors, scores
+void AddPaperCommands(CLI::App* app, CommandList* commands);   // bop24, paper
+void AddGtInfoCommand(CLI::App* app, CommandList* commands);   // gt-info
+void AddSynthCommand(CLI::App* app, CommandList* commands);    // synth
+void AddReportCommands(CLI::App* app, CommandList* commands);  // report, compare
+void AddRunCommand(CLI::App* app, CommandList* commands);      // run
+void AddAblateCommand(CLI::App* app, CommandList* commands);   // ablate
+
+// The console summary of a BOP'19 run (AR per error type, AR, the scores file).
+void PrintEvalSummary(const EvalSummary& summary);
+
+// The bopeval program: registers every subcommand, parses the arguments (without the
+// program name) and runs the selected subcommand. Returns the exit code (2 for a usage
+// error).
+int BopevalMain(const std::vector<std::string>& args);
+
+}  // namespace bopeval
