@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "core/input_error.h"
+#include "core/progress.h"
 #include "dataset/bop_dataset.h"
 #include "dataset/dataset_params.h"
 #include "dataset/detections.h"
@@ -59,7 +60,7 @@ RunSummary RunPoseRunner(PoseRunner* runner, const RunOptions& o) {
   summary.skipped_detections = skipped;
   const auto groups = GroupDetectionsByImage(config.detections);
   std::map<int, SceneCamera> cameras;
-  int done = 0;
+  Progress progress("run images", static_cast<long>(groups.size()), o.quiet);
   for (const auto& [key, dets] : groups) {
     const auto [scene_id, im_id] = key;
     auto cam_it = cameras.find(scene_id);
@@ -94,12 +95,9 @@ RunSummary RunPoseRunner(PoseRunner* runner, const RunOptions& o) {
     summary.num_detections += static_cast<int>(dets.size());
     summary.estimates.insert(summary.estimates.end(), r.estimates.begin(), r.estimates.end());
     ++summary.num_images;
-    ++done;
-    if (!o.quiet)
-      std::fprintf(stderr, "\rrun: %d/%zu images, %d estimates", done, groups.size(),
-                   static_cast<int>(summary.estimates.size()));
+    progress.Add();
   }
-  if (!o.quiet) std::fprintf(stderr, "\n");
+  progress.Finish();
   return summary;
 }
 
