@@ -47,24 +47,35 @@ GtValidity ComputeGtValidity(const DatasetData& data, const ScoresOptions& opt) 
   return out;
 }
 
+double NormalizedError(ErrorType type, double value, int obj_id,
+                       const std::map<int, ModelInfo>& models_info, double mspd_factor,
+                       const std::string& file) {
+  switch (NormalizationOf(type)) {
+    case Normalization::kDiameter: {
+      auto it = models_info.find(obj_id);
+      if (it == models_info.end())
+        throw InputError(file, 0, "obj_id",
+                         fmt::format("object {} is not in models_info.json", obj_id));
+      return value / it->second.diameter;
+    }
+    case Normalization::kImageWidth:
+      return mspd_factor * value;
+    case Normalization::kNone:
+      break;
+  }
+  return value;
+}
+
 ErrorSet NormalizedErrors(const ErrorSet& set, const DatasetData& data) {
   ErrorSet out = set;
-  const Normalization norm = NormalizationOf(set.type);
-  if (norm == Normalization::kNone) return out;
+  if (NormalizationOf(set.type) == Normalization::kNone) return out;
   const double factor = data.params.MspdFactor();
   for (auto& [scene_id, recs] : out.scenes) {
-    for (ErrorRecord& r : recs) {
-      double diameter = 0;
-      if (norm == Normalization::kDiameter) {
-        auto it = data.models_info.find(r.obj_id);
-        if (it == data.models_info.end())
-          throw InputError("errors_" + fmt::format("{:06d}", scene_id) + ".json", 0, "obj_id",
-                           fmt::format("object {} is not in models_info.json", r.obj_id));
-        diameter = it->second.diameter;
-      }
+    const std::string file = fmt::format("errors_{:06d}.json", scene_id);
+    for (ErrorRecord& r : recs)
       for (GtError& g : r.errors)
-        for (double& v : g.values) v = norm == Normalization::kDiameter ? v / diameter : factor * v;
-    }
+        for (double& v : g.values)
+          v = NormalizedError(set.type, v, r.obj_id, data.models_info, factor, file);
   }
   return out;
 }

@@ -41,6 +41,13 @@ struct LocalizationScores {
 using GtValidity = std::map<int, std::map<int, std::vector<bool>>>;
 GtValidity ComputeGtValidity(const DatasetData& data, const ScoresOptions& opt);
 
+// One error value as the scores stage normalises it: / diameter (mssd, ad, add, adi),
+// × 640/W (mspd, mspd_factor = DatasetParams::MspdFactor()), unchanged otherwise. Throws
+// InputError naming `file` for an object without a models_info entry.
+double NormalizedError(ErrorType type, double value, int obj_id,
+                       const std::map<int, ModelInfo>& models_info, double mspd_factor,
+                       const std::string& file);
+
 // Normalises the errors (by diameter or 640/W) as the scores stage does.
 ErrorSet NormalizedErrors(const ErrorSet& set, const DatasetData& data);
 

@@ -14,6 +14,7 @@
 #include "dataset/model.h"
 #include "eval/error_records.h"
 #include "eval/error_type.h"
+#include "eval/scores_stage.h"
 
 namespace bopeval {
 namespace {
@@ -154,7 +155,7 @@ std::vector<fs::path> FilesWithPrefix(const fs::path& dir, const std::string& pr
 
 struct NormalizationData {
   bool available = false;
-  std::map<int, double> diameters;
+  std::map<int, ModelInfo> models_info;
   double mspd_factor = 1.0;
 };
 
@@ -169,7 +170,7 @@ NormalizationData LoadNormalization(const EvalRun& run, const LoadRunOptions& op
     throw InputError((run.dir / kSummaryFile).string(), 0, "result_name", e.what());
   }
   const BopPaths paths(*opt.datasets_path, params);
-  for (const auto& [id, info] : LoadModelsInfo(paths.ModelsInfo())) n.diameters[id] = info.diameter;
+  n.models_info = LoadModelsInfo(paths.ModelsInfo());
   n.mspd_factor = params.MspdFactor();
   n.available = true;
   return n;
@@ -182,11 +183,12 @@ void LoadErrors(const NormalizationData& norm, ErrorTypeRun* t) {
     const std::string name = d.filename().string();
     t->histogram_tau = std::stod(name.substr(name.find("_tau=") + 5));
   }
-  Normalization kind = Normalization::kNone;
+  std::optional<ErrorType> type;
   try {
-    kind = NormalizationOf(ParseErrorType(t->type));
+    type = ParseErrorType(t->type);
   } catch (const std::invalid_argument&) {
   }
+  const Normalization kind = type ? NormalizationOf(*type) : Normalization::kNone;
   t->error_normalized = kind == Normalization::kNone ? t->type == "vsd" : norm.available;
   long count = 0;
   for (const fs::path& f : FilesWithPrefix(d, "errors_")) {
@@ -195,15 +197,8 @@ void LoadErrors(const NormalizationData& norm, ErrorTypeRun* t) {
       double e = std::numeric_limits<double>::infinity();
       for (const GtError& g : r.errors)
         if (!g.values.empty()) e = std::min(e, g.values.front());
-      if (norm.available && kind == Normalization::kDiameter) {
-        auto it = norm.diameters.find(r.obj_id);
-        if (it == norm.diameters.end())
-          throw InputError(f.string(), 0, "obj_id",
-                           fmt::format("object {} is not in models_info.json", r.obj_id));
-        e /= it->second;
-      } else if (norm.available && kind == Normalization::kImageWidth) {
-        e *= norm.mspd_factor;
-      }
+      if (norm.available && type)  // as the scores stage normalises
+        e = NormalizedError(*type, e, r.obj_id, norm.models_info, norm.mspd_factor, f.string());
       t->min_errors.push_back(e);
     }
   }
