@@ -8,14 +8,6 @@
 namespace bopeval {
 namespace {
 
-std::string At01Name(const std::string& type) {
-  if (type == "ad") return "ADD(-S) 0.1d";
-  if (type == "adi") return "ADD-S 0.1d";
-  std::string up = type;
-  for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return up + " 0.1d";
-}
-
 std::string Status(const MetricDiff& d) {
   if (!d.base) return "new";
   if (!d.candidate) return "MISSING";
@@ -112,21 +104,22 @@ CompareResult Compare(const std::filesystem::path& base_dir,
     r.diffs.push_back(std::move(d));
   };
   add("AR", base.bop19_ar, cand.bop19_ar);
-  const std::vector<std::string> types = ErrorTypesOf(std::vector<const EvalRun*>{&base, &cand});
-  auto type_value = [](const EvalRun& run, const std::string& type, auto&& get) {
+  const std::vector<ErrorType> types = ErrorTypesOf(std::vector<const EvalRun*>{&base, &cand});
+  auto type_value = [](const EvalRun& run, ErrorType type, auto&& get) {
     const ErrorTypeRun* t = run.Find(type);
     return t ? get(*t) : std::optional<double>();
   };
-  for (const std::string& ty : types)
+  for (ErrorType ty : types)
     add(ErrorTypeLabel(ty),
         type_value(base, ty, [](const ErrorTypeRun& t) { return std::optional(t.average_recall); }),
         type_value(cand, ty,
                    [](const ErrorTypeRun& t) { return std::optional(t.average_recall); }));
-  for (const std::string& ty : types)
-    add(At01Name(ty), type_value(base, ty, [](const ErrorTypeRun& t) { return t.recall_at_01d; }),
+  for (ErrorType ty : types)
+    add(RecallAt01dLabel(ty),
+        type_value(base, ty, [](const ErrorTypeRun& t) { return t.recall_at_01d; }),
         type_value(cand, ty, [](const ErrorTypeRun& t) { return t.recall_at_01d; }));
   if (opt.per_object) {
-    for (const std::string& ty : types) {
+    for (ErrorType ty : types) {
       std::set<int> objs;
       for (const EvalRun* run : {&base, &cand})
         if (const ErrorTypeRun* t = run->Find(ty))

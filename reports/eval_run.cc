@@ -106,8 +106,8 @@ void DeriveCurves(ErrorTypeRun* t) {
 
 // error=<type>_ntop=<n>[_delta=..._tau=<tau>] folders of `type`; one group (the ntop=-1 one
 // when there are several), taus ascending.
-std::vector<fs::path> FindErrorDirs(const fs::path& dir, const std::string& type) {
-  const std::string prefix = "error=" + type + "_ntop=";
+std::vector<fs::path> FindErrorDirs(const fs::path& dir, ErrorType type) {
+  const std::string prefix = "error=" + ErrorTypeName(type) + "_ntop=";
   std::map<std::string, std::vector<std::pair<double, fs::path>>> groups;
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
@@ -179,17 +179,12 @@ NormalizationData LoadNormalization(const EvalRun& run, const LoadRunOptions& op
 void LoadErrors(const NormalizationData& norm, ErrorTypeRun* t) {
   if (t->error_dirs.empty()) return;
   const fs::path& d = t->error_dirs.front();
-  if (t->type == "vsd") {
+  if (t->type == ErrorType::kVsd) {
     const std::string name = d.filename().string();
     t->histogram_tau = std::stod(name.substr(name.find("_tau=") + 5));
   }
-  std::optional<ErrorType> type;
-  try {
-    type = ParseErrorType(t->type);
-  } catch (const std::invalid_argument&) {
-  }
-  const Normalization kind = type ? NormalizationOf(*type) : Normalization::kNone;
-  t->error_normalized = kind == Normalization::kNone ? t->type == "vsd" : norm.available;
+  const Normalization kind = NormalizationOf(t->type);
+  t->error_normalized = kind == Normalization::kNone ? t->type == ErrorType::kVsd : norm.available;
   long count = 0;
   for (const fs::path& f : FilesWithPrefix(d, "errors_")) {
     for (const ErrorRecord& r : LoadErrorFile(f)) {
@@ -197,8 +192,8 @@ void LoadErrors(const NormalizationData& norm, ErrorTypeRun* t) {
       double e = std::numeric_limits<double>::infinity();
       for (const GtError& g : r.errors)
         if (!g.values.empty()) e = std::min(e, g.values.front());
-      if (norm.available && type)  // as the scores stage normalises
-        e = NormalizedError(*type, e, r.obj_id, norm.models_info, norm.mspd_factor, f.string());
+      if (norm.available)  // as the scores stage normalises
+        e = NormalizedError(t->type, e, r.obj_id, norm.models_info, norm.mspd_factor, f.string());
       t->min_errors.push_back(e);
     }
   }
@@ -246,54 +241,61 @@ void FlattenNumbers(const Json& j, const std::string& key, ExtraScoreFile* out) 
 
 }  // namespace
 
-const ErrorTypeRun* EvalRun::Find(const std::string& type) const {
+const ErrorTypeRun* EvalRun::Find(ErrorType type) const {
   for (const ErrorTypeRun& t : types)
     if (t.type == type) return &t;
   return nullptr;
 }
 
-int ErrorTypeOrder(const std::string& type) {
-  static const std::vector<std::string> kOrder = {"vsd", "mssd", "mspd", "ad",  "add",
-                                                  "adi", "re",   "te",   "proj"};
-  for (size_t i = 0; i < kOrder.size(); ++i)
-    if (kOrder[i] == type) return static_cast<int>(i);
-  return static_cast<int>(kOrder.size());
-}
-
-std::vector<std::string> ErrorTypesOf(const std::vector<const EvalRun*>& runs) {
-  std::vector<std::string> types;
+std::vector<ErrorType> ErrorTypesOf(const std::vector<const EvalRun*>& runs) {
+  std::vector<ErrorType> types;
   for (const EvalRun* r : runs)
     for (const ErrorTypeRun& t : r->types)
       if (std::find(types.begin(), types.end(), t.type) == types.end()) types.push_back(t.type);
-  std::stable_sort(types.begin(), types.end(), [](const std::string& a, const std::string& b) {
-    const int oa = ErrorTypeOrder(a), ob = ErrorTypeOrder(b);
-    return oa != ob ? oa < ob : a < b;
-  });
+  std::sort(types.begin(), types.end());
   return types;
 }
 
-std::vector<std::string> ErrorTypesOf(const std::vector<EvalRun>& runs) {
+std::vector<ErrorType> ErrorTypesOf(const std::vector<EvalRun>& runs) {
   std::vector<const EvalRun*> ptrs;
   for (const EvalRun& r : runs) ptrs.push_back(&r);
   return ErrorTypesOf(ptrs);
 }
 
-std::string ErrorTypeLabel(const std::string& type) {
-  if (type == "ad") return "AR_ADD(-S)";
-  if (type == "adi") return "AR_ADD-S";
-  std::string up = type;
+std::string ErrorTypeLabel(ErrorType type) {
+  if (type == ErrorType::kAd) return "AR_ADD(-S)";
+  if (type == ErrorType::kAdi) return "AR_ADD-S";
+  std::string up = ErrorTypeName(type);
   for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return "AR_" + up;
 }
 
-std::string ErrorUnit(const std::string& type, bool normalized) {
-  if (type == "vsd") return "";
-  if (type == "mssd" || type == "ad" || type == "add" || type == "adi")
-    return normalized ? "× diameter" : "mm";
-  if (type == "mspd") return normalized ? "px at 640 wide" : "px";
-  if (type == "re") return "deg";
-  if (type == "te") return "mm";
-  if (type == "proj") return "px";
+std::string RecallAt01dLabel(ErrorType type) {
+  if (type == ErrorType::kAd) return "ADD(-S) 0.1d";
+  if (type == ErrorType::kAdi) return "ADD-S 0.1d";
+  std::string up = ErrorTypeName(type);
+  for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return up + " 0.1d";
+}
+
+std::string ErrorUnit(ErrorType type, bool normalized) {
+  switch (type) {
+    case ErrorType::kVsd:
+      return "";
+    case ErrorType::kMssd:
+    case ErrorType::kAd:
+    case ErrorType::kAdd:
+    case ErrorType::kAdi:
+      return normalized ? "× diameter" : "mm";
+    case ErrorType::kMspd:
+      return normalized ? "px at 640 wide" : "px";
+    case ErrorType::kRe:
+      return "deg";
+    case ErrorType::kTe:
+      return "mm";
+    case ErrorType::kProj:
+      return "px";
+  }
   return "";
 }
 
@@ -345,7 +347,12 @@ EvalRun LoadEvalRun(const fs::path& dir_in, const LoadRunOptions& opt) {
   for (auto it = recalls.begin(); it != recalls.end(); ++it) {
     const std::string f = "recalls." + it.key();
     ErrorTypeRun t;
-    t.type = it.key();
+    try {
+      t.type = ParseErrorType(it.key());
+    } catch (const std::invalid_argument& e) {
+      throw InputError(file, 0, f, e.what());
+    }
+    const std::string name = it.key();
     t.thresholds = NumberList(JsonMember(*it, "thresholds", file, f), file, f + ".thresholds");
     if (it->contains("taus")) t.taus = NumberList((*it)["taus"], file, f + ".taus");
     const Json& sc = JsonMember(*it, "scores", file, f);
@@ -357,10 +364,10 @@ EvalRun LoadEvalRun(const fs::path& dir_in, const LoadRunOptions& opt) {
       throw InputError(
           file, 0, f + ".scores",
           fmt::format("{} entries for {} threshold settings", t.scores.size(), expected));
-    t.average_recall = JsonNumber(JsonMember(avg, t.type, file, "average_recall"), file,
-                                  "average_recall." + t.type);
-    if (s.contains("recall_at_0.1d") && s["recall_at_0.1d"].contains(t.type))
-      t.recall_at_01d = JsonNumber(s["recall_at_0.1d"][t.type], file, "recall_at_0.1d." + t.type);
+    t.average_recall =
+        JsonNumber(JsonMember(avg, name, file, "average_recall"), file, "average_recall." + name);
+    if (s.contains("recall_at_0.1d") && s["recall_at_0.1d"].contains(name))
+      t.recall_at_01d = JsonNumber(s["recall_at_0.1d"][name], file, "recall_at_0.1d." + name);
     t.obj_ar = MeanOverSettings(t.scores, &ThresholdScores::obj_recalls);
     t.scene_ar = MeanOverSettings(t.scores, &ThresholdScores::scene_recalls);
     DeriveCurves(&t);
@@ -371,10 +378,7 @@ EvalRun LoadEvalRun(const fs::path& dir_in, const LoadRunOptions& opt) {
     run.types.push_back(std::move(t));
   }
   std::stable_sort(run.types.begin(), run.types.end(),
-                   [](const ErrorTypeRun& a, const ErrorTypeRun& b) {
-                     const int oa = ErrorTypeOrder(a.type), ob = ErrorTypeOrder(b.type);
-                     return oa != ob ? oa < ob : a.type < b.type;
-                   });
+                   [](const ErrorTypeRun& a, const ErrorTypeRun& b) { return a.type < b.type; });
 
   if (opt.load_errors) {
     const NormalizationData norm = LoadNormalization(run, opt);
@@ -398,11 +402,11 @@ EvalRun LoadEvalRun(const fs::path& dir_in, const LoadRunOptions& opt) {
   return run;
 }
 
-std::vector<ImageScore> RankImages(const EvalRun& run, const std::string& type) {
+std::vector<ImageScore> RankImages(const EvalRun& run, ErrorType type) {
   const ErrorTypeRun* t = run.Find(type);
   if (!t)
     throw InputError((run.dir / kSummaryFile).string(), 0, "recalls",
-                     fmt::format("error type '{}' was not computed", type));
+                     fmt::format("error type '{}' was not computed", ErrorTypeName(type)));
   std::map<std::pair<int, int>, std::pair<long, long>> counts;  // valid, matched
   std::map<std::pair<int, int>, long> valid_gt;
   long files = 0;
@@ -431,8 +435,9 @@ std::vector<ImageScore> RankImages(const EvalRun& run, const std::string& type) 
     }
   }
   if (files == 0)
-    throw InputError(run.dir.string(), 0, "",
-                     fmt::format("no matches_*.json files for error type '{}'", type));
+    throw InputError(
+        run.dir.string(), 0, "",
+        fmt::format("no matches_*.json files for error type '{}'", ErrorTypeName(type)));
   std::vector<ImageScore> out;
   for (const auto& [key, c] : counts) {
     if (c.first == 0) continue;

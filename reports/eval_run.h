@@ -24,6 +24,7 @@
 
 #include "dataset/dataset_params.h"
 #include "dataset/json_io.h"
+#include "eval/error_type.h"
 
 namespace bopeval {
 
@@ -36,7 +37,7 @@ struct ThresholdScores {
 };
 
 struct ErrorTypeRun {
-  std::string type;                     // "vsd", "mssd", ...
+  ErrorType type = ErrorType::kVsd;
   std::vector<double> taus;             // vsd only
   std::vector<double> thresholds;       // correctness thresholds
   std::vector<ThresholdScores> scores;  // tau-major for vsd, else one per threshold
@@ -95,10 +96,10 @@ struct EvalRun {
   Json scores_bop19;                        // the object of scores_bop19.json
   std::optional<double> bop19_ar;           // bop19_average_recall (vsd, mssd and mspd computed)
   std::optional<double> time_per_image;     // s; absent when the CSV had no times
-  std::vector<ErrorTypeRun> types;          // vsd, mssd, mspd, ad, add, adi, re, te, proj order
+  std::vector<ErrorTypeRun> types;          // ErrorType order: vsd, mssd, mspd, ad, ..., proj
   std::vector<ExtraScoreFile> extra_files;  // sorted by file name
 
-  const ErrorTypeRun* Find(const std::string& type) const;
+  const ErrorTypeRun* Find(ErrorType type) const;
 };
 
 struct LoadRunOptions {
@@ -114,16 +115,16 @@ struct LoadRunOptions {
 // bopeval_summary.json / scores_bop19.json or error file.
 EvalRun LoadEvalRun(const std::filesystem::path& dir, const LoadRunOptions& opt = {});
 
-// Canonical display order of error types: vsd, mssd, mspd, ad, add, adi, re, te, proj, then
-// unknown names alphabetically.
-int ErrorTypeOrder(const std::string& type);
-// Every error type computed in any of the runs, in ErrorTypeOrder.
-std::vector<std::string> ErrorTypesOf(const std::vector<const EvalRun*>& runs);
-std::vector<std::string> ErrorTypesOf(const std::vector<EvalRun>& runs);
+// Every error type computed in any of the runs, in ErrorType order (vsd, mssd, mspd, ad,
+// add, adi, re, te, proj).
+std::vector<ErrorType> ErrorTypesOf(const std::vector<const EvalRun*>& runs);
+std::vector<ErrorType> ErrorTypesOf(const std::vector<EvalRun>& runs);
 // "AR_VSD", "AR_MSSD", ...; "AR_ADD(-S)" for ad, "AR_ADD-S" for adi.
-std::string ErrorTypeLabel(const std::string& type);
+std::string ErrorTypeLabel(ErrorType type);
+// "ADD(-S) 0.1d", "ADD-S 0.1d", "ADD 0.1d", ...: the recall at 0.1 of the diameter.
+std::string RecallAt01dLabel(ErrorType type);
 // Unit of the (normalised when `normalized`) error: "× diameter", "px", "deg", ...
-std::string ErrorUnit(const std::string& type, bool normalized);
+std::string ErrorUnit(ErrorType type, bool normalized);
 
 // Per-image score of one error type: the share of (valid GT instance, threshold setting)
 // pairs matched in the type's matches_*.json files, i.e. the image's contribution to the
@@ -135,6 +136,6 @@ struct ImageScore {
 };
 // Ascending score, ties by (scene_id, im_id). Throws InputError when the type has no
 // matches files.
-std::vector<ImageScore> RankImages(const EvalRun& run, const std::string& type);
+std::vector<ImageScore> RankImages(const EvalRun& run, ErrorType type);
 
 }  // namespace bopeval

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 
 #include "core/input_error.h"
@@ -15,6 +16,7 @@
 #include "eval/error_records.h"
 #include "eval/error_type.h"
 #include "eval/eval_data.h"
+#include "eval/scores_stage.h"
 #include "render/renderer.h"
 
 namespace bopeval {
@@ -46,13 +48,14 @@ void Label(cv::Mat* img, const std::string& text, int x, int y, const RgbColour&
               cv::LINE_8);
 }
 
-std::string ErrorText(const std::string& type, double e) {
+std::string ErrorText(ErrorType type, double e) {
   if (!std::isfinite(e)) return "inf";
-  if (type == "mssd" || type == "ad" || type == "add" || type == "adi")
+  if (type == ErrorType::kMssd || type == ErrorType::kAd || type == ErrorType::kAdd ||
+      type == ErrorType::kAdi)
     return fmt::format("{:.3f}d", e);
-  if (type == "mspd" || type == "proj") return fmt::format("{:.1f}px", e);
-  if (type == "re") return fmt::format("{:.1f}deg", e);
-  if (type == "te") return fmt::format("{:.1f}mm", e);
+  if (type == ErrorType::kMspd || type == ErrorType::kProj) return fmt::format("{:.1f}px", e);
+  if (type == ErrorType::kRe) return fmt::format("{:.1f}deg", e);
+  if (type == ErrorType::kTe) return fmt::format("{:.1f}mm", e);
   return fmt::format("{:.3f}", e);
 }
 
@@ -98,13 +101,14 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
                      fmt::format("results file is for '{}', the eval folder for '{}'",
                                  csv_name.result_name, run.result_name));
   // The rank type, else the first type with an error folder.
-  std::string rank_type;
+  std::optional<ErrorType> rank;
   if (const ErrorTypeRun* t = run.Find(opt.rank_type); t && !t->error_dirs.empty())
-    rank_type = opt.rank_type;
+    rank = opt.rank_type;
   for (const ErrorTypeRun& t : run.types)
-    if (rank_type.empty() && !t.error_dirs.empty()) rank_type = t.type;
-  if (rank_type.empty())
+    if (!rank && !t.error_dirs.empty()) rank = t.type;
+  if (!rank)
     throw InputError(run.dir.string(), 0, "", "no error=... folders to rank the images with");
+  const ErrorType rank_type = *rank;
   std::vector<ImageScore> ranked = RankImages(run, rank_type);
   if (static_cast<int>(ranked.size()) > opt.num_images) ranked.resize(opt.num_images);
 
@@ -125,30 +129,18 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
   // Smallest error per (im, obj, est) and type, for the images drawn.
   std::set<int> scenes;
   for (const ImageScore& s : ranked) scenes.insert(s.scene_id);
-  std::map<int, std::map<EstKey, std::map<std::string, double>>> errors;  // scene -> ...
-  std::map<int, std::vector<EstKey>> drawn_estimates;                     // scene -> rank type
+  std::map<int, std::map<EstKey, std::map<ErrorType, double>>> errors;  // scene -> ...
+  std::map<int, std::vector<EstKey>> drawn_estimates;                   // scene -> rank type
   for (const ErrorTypeRun& t : run.types) {
     if (t.error_dirs.empty()) continue;
-    Normalization norm = Normalization::kNone;
-    try {
-      norm = NormalizationOf(ParseErrorType(t.type));
-    } catch (const std::invalid_argument&) {
-    }
     for (int scene : scenes) {
       const fs::path f = t.error_dirs.front() / fmt::format("errors_{:06d}.json", scene);
       for (const ErrorRecord& r : LoadErrorFile(f)) {
         double e = std::numeric_limits<double>::infinity();
         for (const GtError& g : r.errors)
           if (!g.values.empty()) e = std::min(e, g.values.front());
-        if (norm == Normalization::kDiameter) {
-          auto it = data.models_info.find(r.obj_id);
-          if (it == data.models_info.end())
-            throw InputError(f.string(), 0, "obj_id",
-                             fmt::format("object {} is not in models_info.json", r.obj_id));
-          e /= it->second.diameter;
-        } else if (norm == Normalization::kImageWidth) {
-          e *= data.params.MspdFactor();
-        }
+        e = NormalizedError(t.type, e, r.obj_id, data.models_info, data.params.MspdFactor(),
+                            f.string());  // as the scores stage normalises
         const EstKey key{r.im_id, r.obj_id, r.est_id};
         errors[scene][key][t.type] = e;
         if (t.type == rank_type) drawn_estimates[scene].push_back(key);
@@ -215,7 +207,7 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
       oe.est_id = est_id;
       oe.score = est.score;
       oe.errors = errors[s.scene_id][key];
-      oe.label = fmt::format("{}#{} {} {}", obj_id, est_id, rank_type,
+      oe.label = fmt::format("{}#{} {} {}", obj_id, est_id, ErrorTypeName(rank_type),
                              ErrorText(rank_type, oe.errors[rank_type]));
       ensure_model(obj_id);
       const RenderResult r = renderer.Render(obj_id, est.R, est.t, camera, ro);

@@ -38,8 +38,8 @@ void DrawSilhouetteContours(const Mask& silhouette, const RgbColour& colour, int
                             RgbImage* image);
 
 struct OverlayOptions {
-  int num_images = 5;              // the N worst images of the run
-  std::string rank_type = "mssd";  // falls back to the first error type with matches files
+  int num_images = 5;                      // the N worst images of the run
+  ErrorType rank_type = ErrorType::kMssd;  // falls back to the first type with matches files
   RgbColour estimate_colour{255, 0, 255};
   RgbColour gt_colour{255, 255, 255};
   RgbColour label_colour{255, 255, 255};
@@ -54,14 +54,14 @@ struct OverlayEstimate {
   double score = 0;
   // Smallest error over the GT instances per error type (normalised: mssd/ad/add/adi
   // x diameter, mspd px at 640 wide, vsd at the first tau).
-  std::map<std::string, double> errors;
+  std::map<ErrorType, double> errors;
   std::string label;  // the text drawn on the image
 };
 
 struct OverlayImage {
   int scene_id = 0, im_id = 0;
   double image_score = 0;  // see RankImages
-  std::string rank_type;
+  ErrorType rank_type = ErrorType::kMssd;
   std::filesystem::path file;  // the PNG written
   std::vector<OverlayEstimate> estimates;
 };

@@ -420,39 +420,40 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(std::floor(q * static_cast<double>(v.size() - 1)))];
 }
 
-bool NeedsNormalization(const std::string& type) {
-  return type == "mssd" || type == "mspd" || type == "ad" || type == "add" || type == "adi";
+bool NeedsNormalization(ErrorType type) {
+  return type == ErrorType::kMssd || type == ErrorType::kMspd || type == ErrorType::kAd ||
+         type == ErrorType::kAdd || type == ErrorType::kAdi;
 }
 
 std::string ThresholdAxis(const ErrorTypeRun& t) {
-  if (t.type == "vsd") return "θ (recall averaged over τ)";
-  if (t.type == "mspd") return "threshold (px at 640 wide)";
+  if (t.type == ErrorType::kVsd) return "θ (recall averaged over τ)";
+  if (t.type == ErrorType::kMspd) return "threshold (px at 640 wide)";
   if (NeedsNormalization(t.type)) return "threshold (× diameter)";
   return "threshold (" + ErrorUnit(t.type, false) + ")";
 }
 
-std::string ShortName(const std::string& type) {
-  if (type == "ad") return "ADD(-S)";
-  if (type == "adi") return "ADD-S";
-  std::string up = type;
+std::string ShortName(ErrorType type) {
+  if (type == ErrorType::kAd) return "ADD(-S)";
+  if (type == ErrorType::kAdi) return "ADD-S";
+  std::string up = ErrorTypeName(type);
   for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return up;
 }
 
 // The first run that has the type (axis labels, thresholds).
-const ErrorTypeRun* FirstOf(const std::vector<EvalRun>& runs, const std::string& type) {
+const ErrorTypeRun* FirstOf(const std::vector<EvalRun>& runs, ErrorType type) {
   for (const EvalRun& r : runs)
     if (const ErrorTypeRun* t = r.Find(type)) return t;
   return nullptr;
 }
 
 Figure RecallCurves(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                    const std::vector<std::string>& types) {
+                    const std::vector<ErrorType>& types) {
   Figure f;
   f.id = "recall_curves";
   f.title = "Recall vs threshold";
   f.legend = labels;
-  for (const std::string& ty : types) {
+  for (ErrorType ty : types) {
     PlotPanel p;
     p.kind = PanelKind::kLines;
     p.title = ShortName(ty);
@@ -467,9 +468,9 @@ Figure RecallCurves(const std::vector<EvalRun>& runs, const std::vector<std::str
 }
 
 Figure ObjectCurves(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                    const std::string& ty) {
+                    ErrorType ty) {
   Figure f;
-  f.id = "recall_curves_" + ty;
+  f.id = "recall_curves_" + ErrorTypeName(ty);
   f.title = "Recall vs threshold per object, " + ShortName(ty);
   f.legend = labels;
   f.columns = 4;
@@ -483,7 +484,9 @@ Figure ObjectCurves(const std::vector<EvalRun>& runs, const std::vector<std::str
     PlotPanel p;
     p.kind = PanelKind::kLines;
     p.title = fmt::format("obj {}", o);
-    p.x_label = ty == "vsd" ? "θ" : ty == "mspd" ? "threshold (px)" : "threshold";
+    p.x_label = ty == ErrorType::kVsd    ? "θ"
+                : ty == ErrorType::kMspd ? "threshold (px)"
+                                         : "threshold";
     p.y_label = "recall";
     for (size_t i = 0; i < runs.size(); ++i) {
       const ErrorTypeRun* t = runs[i].Find(ty);
@@ -499,14 +502,14 @@ Figure ObjectCurves(const std::vector<EvalRun>& runs, const std::vector<std::str
 }
 
 Figure PerObjectBars(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                     const std::vector<std::string>& types) {
+                     const std::vector<ErrorType>& types) {
   Figure f;
   f.id = "per_object_ar";
   f.title = "Average recall per object";
   f.legend = labels;
   f.columns = 2;
   f.panel_width = 420;
-  for (const std::string& ty : types) {
+  for (ErrorType ty : types) {
     PlotPanel p;
     p.kind = PanelKind::kBars;
     p.title = ErrorTypeLabel(ty);
@@ -535,13 +538,13 @@ Figure PerObjectBars(const std::vector<EvalRun>& runs, const std::vector<std::st
 }
 
 Figure ErrorHistograms(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                       const std::vector<std::string>& types) {
+                       const std::vector<ErrorType>& types) {
   Figure f;
   f.id = "error_histograms";
   f.title = "Per-estimate error (smallest over the GT instances)";
   f.legend = labels;
   constexpr int kBins = 20;
-  for (const std::string& ty : types) {
+  for (ErrorType ty : types) {
     std::vector<const ErrorTypeRun*> per_run(runs.size(), nullptr);
     bool any = false, normalized = true;
     std::vector<double> finite;
@@ -559,7 +562,7 @@ Figure ErrorHistograms(const std::vector<EvalRun>& runs, const std::vector<std::
     const bool thresholds_apply = normalized || !NeedsNormalization(ty);
     double hi = 1.0;
     if (thresholds_apply && !first.thresholds.empty()) {
-      hi = ty == "vsd" ? 1.0 : 2.0 * first.thresholds.back();
+      hi = ty == ErrorType::kVsd ? 1.0 : 2.0 * first.thresholds.back();
     } else {
       const double q = Quantile(finite, 0.9);
       const double step = NiceStep(q > 0 ? q * 1.25 : 1.0, 5);
@@ -568,7 +571,7 @@ Figure ErrorHistograms(const std::vector<EvalRun>& runs, const std::vector<std::
     PlotPanel p;
     p.kind = PanelKind::kHistogram;
     p.title = ShortName(ty);
-    if (ty == "vsd") p.title += fmt::format(" (τ = {:.2f})", first.histogram_tau);
+    if (ty == ErrorType::kVsd) p.title += fmt::format(" (τ = {:.2f})", first.histogram_tau);
     const std::string unit = ErrorUnit(ty, normalized);
     p.x_label = unit.empty() ? "error" : "error (" + unit + ")";
     p.y_label = "estimates";
@@ -677,13 +680,13 @@ std::string RenderFigure(const Figure& figure, PlotFormat format, const PlotRend
 std::vector<Figure> BuildFigures(const std::vector<EvalRun>& runs,
                                  const std::vector<std::string>& labels) {
   std::vector<Figure> out;
-  const std::vector<std::string> types = ErrorTypesOf(runs);
+  const std::vector<ErrorType> types = ErrorTypesOf(runs);
   if (types.empty()) return out;
   out.push_back(RecallCurves(runs, labels, types));
   out.push_back(PerObjectBars(runs, labels, types));
   Figure hist = ErrorHistograms(runs, labels, types);
   if (!hist.panels.empty()) out.push_back(std::move(hist));
-  for (const std::string& ty : types) {
+  for (ErrorType ty : types) {
     Figure f = ObjectCurves(runs, labels, ty);
     if (!f.panels.empty()) out.push_back(std::move(f));
   }

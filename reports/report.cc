@@ -71,17 +71,14 @@ struct OverlaySet {
 
 std::string OverlayCaptionLine(const OverlayEstimate& e) {
   std::string s = fmt::format("{}#{} (score {}):", e.obj_id, e.est_id, PyFloatRepr(e.score));
-  std::vector<std::pair<std::string, double>> errs(e.errors.begin(), e.errors.end());
-  std::stable_sort(errs.begin(), errs.end(), [](const auto& a, const auto& b) {
-    return ErrorTypeOrder(a.first) < ErrorTypeOrder(b.first);
-  });
-  for (const auto& [type, v] : errs) {
+  for (const auto& [type, v] : e.errors) {  // ErrorType order
     const std::string unit = ErrorUnit(type, true);
-    s += fmt::format(" {} {}", type, std::isfinite(v) ? fmt::format("{:.4g}", v) : "inf");
+    s += fmt::format(" {} {}", ErrorTypeName(type),
+                     std::isfinite(v) ? fmt::format("{:.4g}", v) : "inf");
     if (!unit.empty() && std::isfinite(v)) s += " " + unit;
     s += ";";
   }
-  if (!errs.empty()) s.pop_back();
+  if (!e.errors.empty()) s.pop_back();
   return s;
 }
 
@@ -124,7 +121,7 @@ Json RunJson(const EvalRun& r) {
     counts["misses"] = t.misses;
     counts["false_positives"] = t.false_positives < 0 ? Json(nullptr) : Json(t.false_positives);
     e["counts"] = counts;
-    types[t.type] = e;
+    types[ErrorTypeName(t.type)] = e;
   }
   j["error_types"] = types;
   Json extra = Json::array();
@@ -377,7 +374,7 @@ ReportResult WriteReport(const std::vector<fs::path>& eval_dirs, const ReportOpt
         o["result_name"] = runs[i].result_name;
         o["scene_id"] = im.scene_id;
         o["im_id"] = im.im_id;
-        o["rank_type"] = im.rank_type;
+        o["rank_type"] = ErrorTypeName(im.rank_type);
         o["image_score"] = im.image_score;
         o["file"] = RelPath(im.file, opt.out_dir);
         Json ests = Json::array();
@@ -387,7 +384,9 @@ ReportResult WriteReport(const std::vector<fs::path>& eval_dirs, const ReportOpt
           ej["est_id"] = e.est_id;
           ej["score"] = e.score;
           Json errs = Json::object();
-          for (const auto& [k, v] : e.errors)
+          std::map<std::string, double> by_name;  // keys in name order
+          for (const auto& [k, v] : e.errors) by_name[ErrorTypeName(k)] = v;
+          for (const auto& [k, v] : by_name)
             errs[k] = std::isfinite(v) ? Json(v) : Json("Infinity");
           ej["errors"] = errs;
           ests.push_back(ej);

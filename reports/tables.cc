@@ -44,38 +44,29 @@ std::string LatexLabel(const std::string& label) {
 
 TableColumn Col(const std::string& text) { return {text, LatexLabel(text)}; }
 
-bool IsBop19Type(const std::string& t) { return t == "vsd" || t == "mssd" || t == "mspd"; }
-
-std::string Upper(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string At01Label(const std::string& type) {
-  if (type == "ad") return "ADD(-S) 0.1d";
-  if (type == "adi") return "ADD-S 0.1d";
-  return Upper(type) + " 0.1d";
+bool IsBop19Type(ErrorType t) {
+  return t == ErrorType::kVsd || t == ErrorType::kMssd || t == ErrorType::kMspd;
 }
 
 Table Bop19Table(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                 const std::vector<std::string>& types) {
+                 const std::vector<ErrorType>& types) {
   Table t;
   t.id = "bop19";
   t.title = "BOP'19 average recalls";
   t.label_column = {"Method", "Method"};
   t.rank_axis = RankAxis::kColumns;
-  std::vector<std::string> cols;
-  for (const std::string& ty : types)
+  std::vector<ErrorType> cols;
+  for (ErrorType ty : types)
     if (IsBop19Type(ty)) cols.push_back(ty);
   bool any_ar = false;
   for (const EvalRun& r : runs) any_ar |= r.bop19_ar.has_value();
   if (cols.empty()) return t;
-  for (const std::string& c : cols) t.columns.push_back(Col(ErrorTypeLabel(c)));
+  for (ErrorType c : cols) t.columns.push_back(Col(ErrorTypeLabel(c)));
   if (any_ar) t.columns.push_back({"AR", "$" + Mathrm("AR") + "$"});
   t.column_better.assign(t.columns.size(), Better::kHigher);
   for (size_t i = 0; i < runs.size(); ++i) {
     TableRow row{labels[i], {}, Better::kHigher};
-    for (const std::string& c : cols) {
+    for (ErrorType c : cols) {
       const ErrorTypeRun* e = runs[i].Find(c);
       row.cells.push_back(e ? TableCell::Number(e->average_recall) : TableCell::Missing());
     }
@@ -89,14 +80,14 @@ Table Bop19Table(const std::vector<EvalRun>& runs, const std::vector<std::string
 }
 
 Table OtherTypesTable(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                      const std::vector<std::string>& types) {
+                      const std::vector<ErrorType>& types) {
   Table t;
   t.id = "other_errors";
   t.title = "Average recalls of the other error types";
   t.label_column = {"Method", "Method"};
   t.rank_axis = RankAxis::kColumns;
-  std::vector<std::string> ar_cols, at01_cols;
-  for (const std::string& ty : types) {
+  std::vector<ErrorType> ar_cols, at01_cols;
+  for (ErrorType ty : types) {
     if (IsBop19Type(ty)) continue;
     ar_cols.push_back(ty);
     bool any = false;
@@ -105,16 +96,16 @@ Table OtherTypesTable(const std::vector<EvalRun>& runs, const std::vector<std::s
     if (any) at01_cols.push_back(ty);
   }
   if (ar_cols.empty()) return t;
-  for (const std::string& c : ar_cols) t.columns.push_back(Col(ErrorTypeLabel(c)));
-  for (const std::string& c : at01_cols) t.columns.push_back(Col(At01Label(c)));
+  for (ErrorType c : ar_cols) t.columns.push_back(Col(ErrorTypeLabel(c)));
+  for (ErrorType c : at01_cols) t.columns.push_back(Col(RecallAt01dLabel(c)));
   t.column_better.assign(t.columns.size(), Better::kHigher);
   for (size_t i = 0; i < runs.size(); ++i) {
     TableRow row{labels[i], {}, Better::kHigher};
-    for (const std::string& c : ar_cols) {
+    for (ErrorType c : ar_cols) {
       const ErrorTypeRun* e = runs[i].Find(c);
       row.cells.push_back(e ? TableCell::Number(e->average_recall) : TableCell::Missing());
     }
-    for (const std::string& c : at01_cols) {
+    for (ErrorType c : at01_cols) {
       const ErrorTypeRun* e = runs[i].Find(c);
       row.cells.push_back(e && e->recall_at_01d ? TableCell::Number(*e->recall_at_01d)
                                                 : TableCell::Missing());
@@ -128,7 +119,7 @@ Table OtherTypesTable(const std::vector<EvalRun>& runs, const std::vector<std::s
 }
 
 Table CountsTable(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                  const std::vector<std::string>& types) {
+                  const std::vector<ErrorType>& types) {
   Table t;
   t.id = "counts";
   t.title = "Targets, estimates and matches at the loosest threshold";
@@ -138,11 +129,11 @@ Table CountsTable(const std::vector<EvalRun>& runs, const std::vector<std::strin
     t.columns.push_back(Col(c));
   t.column_better.assign(t.columns.size(), Better::kNone);
   for (size_t i = 0; i < runs.size(); ++i) {
-    for (const std::string& ty : types) {
+    for (ErrorType ty : types) {
       const ErrorTypeRun* e = runs[i].Find(ty);
       if (!e) continue;
       TableRow row;
-      row.label = runs.size() > 1 ? labels[i] + " / " + ty : ty;
+      row.label = runs.size() > 1 ? labels[i] + " / " + ErrorTypeName(ty) : ErrorTypeName(ty);
       row.better = Better::kNone;
       auto opt_count = [](long v) { return v < 0 ? TableCell::Missing() : TableCell::Count(v); };
       row.cells = {TableCell::Count(e->targets), opt_count(e->estimates),
@@ -161,9 +152,9 @@ Table CountsTable(const std::vector<EvalRun>& runs, const std::vector<std::strin
 
 // Rows = objects or scenes, columns = methods.
 Table PerKeyTable(const std::vector<EvalRun>& runs, const std::vector<std::string>& labels,
-                  const std::string& type, bool objects) {
+                  ErrorType type, bool objects) {
   Table t;
-  t.id = (objects ? "obj_" : "scene_") + type;
+  t.id = (objects ? "obj_" : "scene_") + ErrorTypeName(type);
   t.title = std::string("Per-") + (objects ? "object " : "scene ") + ErrorTypeLabel(type);
   t.label_column = {objects ? "Object" : "Scene", objects ? "Object" : "Scene"};
   t.rank_axis = RankAxis::kRows;
@@ -353,7 +344,10 @@ Table MetadataTable(const std::vector<EvalRun>& runs, const std::vector<std::str
   text_row("bopeval version", [](const EvalRun& r) { return r.bopeval_version; });
   text_row("error types", [](const EvalRun& r) {
     std::string s;
-    for (const ErrorTypeRun& e : r.types) s += (s.empty() ? "" : ",") + e.type;
+    for (const ErrorTypeRun& e : r.types) {
+      if (!s.empty()) s += ',';
+      s += ErrorTypeName(e.type);
+    }
     return s;
   });
   TableRow time{"time per image (s)", {}, Better::kNone};
@@ -583,7 +577,7 @@ std::vector<std::string> MethodLabels(const std::vector<EvalRun>& runs) {
 
 std::vector<Table> BuildTables(const std::vector<EvalRun>& runs) {
   const std::vector<std::string> labels = MethodLabels(runs);
-  const std::vector<std::string> types = ErrorTypesOf(runs);
+  const std::vector<ErrorType> types = ErrorTypesOf(runs);
   std::vector<Table> out;
   auto add = [&](Table t) {
     if (!t.rows.empty() && !t.columns.empty()) out.push_back(std::move(t));
@@ -591,8 +585,8 @@ std::vector<Table> BuildTables(const std::vector<EvalRun>& runs) {
   add(Bop19Table(runs, labels, types));
   add(OtherTypesTable(runs, labels, types));
   add(CountsTable(runs, labels, types));
-  for (const std::string& ty : types) add(PerKeyTable(runs, labels, ty, true));
-  for (const std::string& ty : types) add(PerKeyTable(runs, labels, ty, false));
+  for (ErrorType ty : types) add(PerKeyTable(runs, labels, ty, true));
+  for (ErrorType ty : types) add(PerKeyTable(runs, labels, ty, false));
   for (Table& t : ExtraTables(runs, labels)) add(std::move(t));
   add(MetadataTable(runs, labels));
   return out;

@@ -101,7 +101,7 @@ TEST(Overlay, ContourPixelsLieOnTheSilhouetteBorder) {
 TEST(Overlay, RankingMatchesTheAverageRecall) {
   LoadRunOptions lo;
   const EvalRun run = LoadEvalRun(Fixture().synth_dir, lo);
-  const std::vector<ImageScore> ranked = RankImages(run, "mssd");
+  const std::vector<ImageScore> ranked = RankImages(run, ErrorType::kMssd);
   ASSERT_FALSE(ranked.empty());
   double matched = 0;
   long valid = 0;
@@ -113,8 +113,9 @@ TEST(Overlay, RankingMatchesTheAverageRecall) {
     valid += ranked[i].valid_gt;
   }
   // Each image contributes its matched (GT, threshold) pairs to AR_MSSD.
-  EXPECT_NEAR(matched / static_cast<double>(valid), run.Find("mssd")->average_recall, 1e-12);
-  EXPECT_EQ(valid, run.Find("mssd")->targets);
+  EXPECT_NEAR(matched / static_cast<double>(valid), run.Find(ErrorType::kMssd)->average_recall,
+              1e-12);
+  EXPECT_EQ(valid, run.Find(ErrorType::kMssd)->targets);
 }
 
 TEST(Overlay, WritesTheWorstImages) {
@@ -124,12 +125,12 @@ TEST(Overlay, WritesTheWorstImages) {
   o.num_images = 3;
   const auto images = WriteOverlays(run, Fixture().synth_csv, Fixture().datasets_path, out, o);
   ASSERT_EQ(images.size(), 3u);
-  const auto ranked = RankImages(run, "mssd");
+  const auto ranked = RankImages(run, ErrorType::kMssd);
   const fs::path scene = Fixture().datasets_path / "icmi/test";
   for (size_t i = 0; i < images.size(); ++i) {
     EXPECT_EQ(images[i].scene_id, ranked[i].scene_id);
     EXPECT_EQ(images[i].im_id, ranked[i].im_id);
-    EXPECT_EQ(images[i].rank_type, "mssd");
+    EXPECT_EQ(images[i].rank_type, ErrorType::kMssd);
     const cv::Mat img = cv::imread(images[i].file.string(), cv::IMREAD_COLOR);
     ASSERT_EQ(img.cols, 640);
     ASSERT_EQ(img.rows, 480);
@@ -143,7 +144,8 @@ TEST(Overlay, WritesTheWorstImages) {
         changed += img.at<cv::Vec3b>(y, x) != rgb.at<cv::Vec3b>(y, x);
     EXPECT_GT(changed, 100);
     for (const OverlayEstimate& e : images[i].estimates) {
-      EXPECT_TRUE(e.errors.count("mssd") && e.errors.count("vsd") && e.errors.count("mspd"));
+      EXPECT_TRUE(e.errors.count(ErrorType::kMssd) && e.errors.count(ErrorType::kVsd) &&
+                  e.errors.count(ErrorType::kMspd));
       EXPECT_NE(e.label.find("mssd"), std::string::npos);
     }
   }

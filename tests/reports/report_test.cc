@@ -456,7 +456,7 @@ TEST(Report, DeterministicBytes) {
 
 TEST(Report, CountsAndErrorHistogramInputs) {
   const EvalRun& run = Report().runs[0];
-  const ErrorTypeRun* mssd = run.Find("mssd");
+  const ErrorTypeRun* mssd = run.Find(ErrorType::kMssd);
   ASSERT_NE(mssd, nullptr);
   EXPECT_EQ(mssd->estimates, static_cast<long>(mssd->min_errors.size()));
   EXPECT_TRUE(mssd->error_normalized);
