@@ -140,12 +140,13 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
             file, "");
   AblationConfig c;
   c.file = file;
-  c.datasets_path = Resolve(base_dir, RequiredString(j, "datasets_path", file, "datasets_path"));
-  c.dataset = RequiredString(j, "dataset", file, "dataset");
-  c.split = OptionalString(j, "split", file, "split", "test");
-  if (c.split.empty()) Fail(file, "split", "expected a non-empty string");
-  c.split_type = OptionalString(j, "split_type", file, "split_type", "");
-  c.detections = Resolve(base_dir, RequiredString(j, "detections", file, "detections"));
+  c.run.datasets_path =
+      Resolve(base_dir, RequiredString(j, "datasets_path", file, "datasets_path"));
+  c.run.dataset = RequiredString(j, "dataset", file, "dataset");
+  c.run.split = OptionalString(j, "split", file, "split", "test");
+  if (c.run.split.empty()) Fail(file, "split", "expected a non-empty string");
+  c.run.split_type = OptionalString(j, "split_type", file, "split_type", "");
+  c.run.detections = Resolve(base_dir, RequiredString(j, "detections", file, "detections"));
   if (const Json* e = Find(j, "errors")) {
     std::string list;
     if (e->is_string()) {
@@ -166,7 +167,8 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
     }
     if (c.errors.empty()) Fail(file, "errors", "no error type");
   }
-  c.skip_other_objects = OptionalBool(j, "skip_other_objects", file, "skip_other_objects", false);
+  c.run.skip_other_objects =
+      OptionalBool(j, "skip_other_objects", file, "skip_other_objects", false);
   const Json* vs = Find(j, "variants");
   if (!vs) Fail(file, "variants", "missing");
   if (!vs->is_array() || vs->empty()) Fail(file, "variants", "expected a non-empty array");
@@ -177,10 +179,10 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
       Fail(file, fmt::format("variants[{}].name", i),
            fmt::format("duplicate variant name '{}'", c.variants.back().name));
   }
-  if (!fs::is_directory(c.datasets_path))
-    Fail(file, "datasets_path", fmt::format("no such folder: {}", c.datasets_path.string()));
-  if (!fs::is_regular_file(c.detections))
-    Fail(file, "detections", fmt::format("no such file: {}", c.detections.string()));
+  if (!fs::is_directory(c.run.datasets_path))
+    Fail(file, "datasets_path", fmt::format("no such folder: {}", c.run.datasets_path.string()));
+  if (!fs::is_regular_file(c.run.detections))
+    Fail(file, "detections", fmt::format("no such file: {}", c.run.detections.string()));
   return c;
 }
 
@@ -198,22 +200,17 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
   for (size_t i = 0; i < config.variants.size(); ++i) {
     const AblationVariant& v = config.variants[i];
     const std::string field = fmt::format("variants[{}]", i);
-    RunOptions ro;
-    ro.datasets_path = config.datasets_path;
-    ro.dataset = config.dataset;
-    ro.split = config.split;
-    ro.split_type = config.split_type;
-    ro.detections = config.detections;
+    RunOptions ro = config.run;
     ro.model = v.model;
     ro.tta = v.tta;
     ro.options = v.options;
     ro.threads = options.threads;
     ro.quiet = options.quiet;
-    ro.skip_other_objects = config.skip_other_objects;
 
     AblationVariantResult vr;
     vr.name = v.name;
-    const std::string result_name = fmt::format("{}_{}-{}", v.name, config.dataset, config.split);
+    const std::string result_name =
+        fmt::format("{}_{}-{}", v.name, config.run.dataset, config.run.split);
     vr.csv = results_dir / (result_name + ".csv");
     RunSummary s;
     try {
@@ -230,11 +227,11 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
     vr.total_time_s = s.total_time_s;
 
     EvalOptions eo;
-    eo.input.datasets_path = config.datasets_path;
+    eo.input.datasets_path = config.run.datasets_path;
     eo.out_dir = eval_root;
     eo.errors = config.errors;
     eo.quiet = options.quiet;
-    if (!config.split_type.empty()) eo.input.overrides.split_type = config.split_type;
+    if (!config.run.split_type.empty()) eo.input.overrides.split_type = config.run.split_type;
     vr.eval = RunEval(vr.csv, eo);
     vr.eval_dir = vr.eval.result_dir;
     eval_dirs.push_back(vr.eval_dir);
@@ -252,9 +249,9 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
   ReportOptions ro = options.report;
   ro.out_dir = options.out_dir / "report";
   ro.no_timestamp = ro.no_timestamp || options.no_timestamp;
-  if (!ro.datasets_path) ro.datasets_path = config.datasets_path;
-  if (!config.split_type.empty() && !ro.overrides.split_type)
-    ro.overrides.split_type = config.split_type;
+  if (!ro.datasets_path) ro.datasets_path = config.run.datasets_path;
+  if (!config.run.split_type.empty() && !ro.overrides.split_type)
+    ro.overrides.split_type = config.run.split_type;
   if (ro.overlays > 0 && ro.results_csvs.empty())
     for (const AblationVariantResult& vr : result.variants) ro.results_csvs.push_back(vr.csv);
   result.report = WriteReport(eval_dirs, ro);

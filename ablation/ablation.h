@@ -37,13 +37,10 @@ struct AblationVariant {
 
 struct AblationConfig {
   std::filesystem::path file;  // the config file (named in errors)
-  std::filesystem::path datasets_path;
-  std::string dataset;
-  std::string split = "test";
-  std::string split_type;  // "" = the dataset's default
-  std::filesystem::path detections;
+  // What every variant shares: datasets_path, dataset, split, split_type, detections,
+  // skip_other_objects. Each variant sets model, tta and options.
+  RunOptions run;
   std::vector<ErrorType> errors = {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd};
-  bool skip_other_objects = false;
   std::vector<AblationVariant> variants;
 };
 
