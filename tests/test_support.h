@@ -1,30 +1,63 @@
-// Runs a shell command line in a test and captures its exit code, stdout and stderr.
+// Test helpers shared by the test binaries: a self-removing temporary folder and a shell
+// command runner that captures exit code, stdout and stderr.
 #pragma once
 
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <system_error>
+#include <utility>
 
 #include "dataset/json_io.h"
 
 namespace bopeval::test_support {
+
+// A fresh empty folder std::filesystem::temp_directory_path() / "bopeval_<tag>_<pid>_<n>",
+// n counting the TempDirs of this process: unique per process and call (ctest runs the tests
+// of one binary as parallel processes). Created by the constructor; the destructor removes it
+// with everything in it, also when a failed ASSERT ends the test early. Set
+// BOPEVAL_KEEP_TEST_OUTPUT to keep the folders for debugging.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag) {
+    static std::atomic<unsigned> counter{0};
+    path_ = std::filesystem::temp_directory_path() /
+            ("bopeval_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);  // left by an earlier process with the same pid
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    if (path_.empty() || std::getenv("BOPEVAL_KEEP_TEST_OUTPUT")) return;
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(TempDir&& other) noexcept : path_(std::exchange(other.path_, {})) {}
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  TempDir& operator=(TempDir&&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::filesystem::path& p) const { return path_ / p; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 struct CommandResult {
   int code = -1;
   std::string out, err;
 };
 
-// stderr goes through a temporary file, unique per process and call (ctest runs the tests
-// of a binary in parallel processes).
+// stderr goes through a file in a TempDir of its own.
 inline CommandResult RunCommand(const std::string& command_line) {
-  static int counter = 0;
-  const std::filesystem::path err_file = std::filesystem::temp_directory_path() /
-                                         ("bopeval_test_stderr_" + std::to_string(::getpid()) +
-                                          "_" + std::to_string(counter++) + ".txt");
+  const TempDir tmp("stderr");
+  const std::filesystem::path err_file = tmp / "stderr.txt";
   const std::string cmd = command_line + " 2>" + err_file.string();
   CommandResult r;
   FILE* p = popen(cmd.c_str(), "r");
@@ -34,7 +67,6 @@ inline CommandResult RunCommand(const std::string& command_line) {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.err = ReadFileText(err_file);
-  std::filesystem::remove(err_file);
   return r;
 }
 

@@ -4,12 +4,10 @@
 #include "ablation/ablation.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <system_error>
 
 #include "cli/ablate_command.h"
 #include "core/input_error.h"
@@ -17,6 +15,7 @@
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 #include "synth/synth.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -28,20 +27,10 @@ const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
 // ROOT/detections.json (the detections of objects 1 and 5, the fixture's decoders),
 // ROOT/mrcnet (the fixture's split model, exported "for" dataset synth).
 // One folder per process (ctest -j runs the tests as parallel processes), removed at exit.
-struct TempRoot {
-  fs::path path =
-      fs::temp_directory_path() / ("bopeval_ablation_test_" + std::to_string(::getpid()));
-  ~TempRoot() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
 fs::path Root() {
-  static const TempRoot temp;
+  static const test_support::TempDir temp("ablation_test");
   static const fs::path root = [] {
-    const fs::path r = temp.path;
-    fs::remove_all(r);
+    const fs::path r = temp.path();
     SynthOptions so;
     so.seed = 7;
     so.num_objects = 6;

@@ -1,7 +1,6 @@
 // End-to-end tests of the `bopeval` binary, run as a user would.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -26,17 +25,13 @@ RunResult RunBopeval(const std::string& args) {
   return test_support::RunCommand(std::string(BOPEVAL_BINARY) + " " + args);
 }
 
-fs::path Fresh(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_cli_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
+
+TempDir Fresh(const std::string& name) { return TempDir("cli_" + name); }
 
 // A copy of the golden dataset that a test may corrupt.
-fs::path CopyDataset(const std::string& name) {
-  const fs::path d = Fresh(name);
+TempDir CopyDataset(const std::string& name) {
+  TempDir d = Fresh(name);
   fs::copy(kDev / "icmi", d / "icmi", fs::copy_options::recursive);
   return d;
 }
@@ -87,7 +82,8 @@ TEST(Cli, HelpListsSubcommands) {
 }
 
 TEST(Cli, BadCsvRows) {
-  const fs::path d = Fresh("badcsv");
+  const TempDir tmp = Fresh("badcsv");
+  const fs::path& d = tmp.path();
   const std::string l2 = Line(2);
   struct Case {
     std::string line, what;
@@ -111,14 +107,16 @@ TEST(Cli, BadCsvRows) {
 }
 
 TEST(Cli, MissingAndMalformedFiles) {
-  const fs::path d = Fresh("missing");
+  const TempDir tmp = Fresh("missing");
+  const fs::path& d = tmp.path();
   {
     const RunResult r = RunBopeval(EvalArgs(kDev, d / "nope_icmi-test.csv") + " --quiet");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("nope_icmi-test.csv"), std::string::npos) << r.err;
   }
   {  // malformed scene_gt.json
-    const fs::path ds = CopyDataset("badjson");
+    const TempDir ds_dir = CopyDataset("badjson");
+    const fs::path& ds = ds_dir.path();
     const fs::path gt = ds / "icmi/test/000002/scene_gt.json";
     std::string text = ReadFileText(gt);
     const size_t at = text.find("\"cam_R_m2c\"");
@@ -128,14 +126,16 @@ TEST(Cli, MissingAndMalformedFiles) {
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "000002/scene_gt.json:");
   }
   {  // PLY without faces
-    const fs::path ds = CopyDataset("noface");
+    const TempDir ds_dir = CopyDataset("noface");
+    const fs::path& ds = ds_dir.path();
     std::ofstream(ds / "icmi/models_eval/obj_000003.ply")
         << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
            "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "obj_000003.ply");
   }
   {  // missing models_info.json
-    const fs::path ds = CopyDataset("noinfo");
+    const TempDir ds_dir = CopyDataset("noinfo");
+    const fs::path& ds = ds_dir.path();
     fs::remove(ds / "icmi/models_eval/models_info.json");
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "models_info.json");
   }
@@ -154,7 +154,8 @@ std::map<std::string, std::string> TreeBytes(const fs::path& root) {
 }
 
 TEST(Cli, SameBytesForOneAndTwoThreads) {
-  const fs::path d = Fresh("threads");
+  const TempDir tmp = Fresh("threads");
+  const fs::path& d = tmp.path();
   const std::string args = EvalArgs(kDev, kCsv, "vsd,mssd,mspd,ad,add,adi") + " --quiet";
   ASSERT_EQ(RunBopeval(args + " --threads 1 --out " + (d / "t1").string()).code, 0);
   ASSERT_EQ(RunBopeval(args + " --threads 2 --out " + (d / "t2").string()).code, 0);
@@ -164,7 +165,8 @@ TEST(Cli, SameBytesForOneAndTwoThreads) {
 }
 
 TEST(Cli, ScoresOnBopToolkitTree) {
-  const fs::path d = Fresh("scores");
+  const TempDir tmp = Fresh("scores");
+  const fs::path& d = tmp.path();
   fs::copy(kDev / "reference/synth_icmi-test", d / "synth_icmi-test", fs::copy_options::recursive);
   const RunResult r = RunBopeval("scores --quiet --datasets-path " + kDev.string() +
                                  " --result-dir " + (d / "synth_icmi-test").string() +
@@ -177,7 +179,8 @@ TEST(Cli, ScoresOnBopToolkitTree) {
 }
 
 TEST(Cli, GtInfoLeavesNothingOnBadInput) {
-  const fs::path ds = CopyDataset("gtinfo_bad");
+  const TempDir ds_dir = CopyDataset("gtinfo_bad");
+  const fs::path& ds = ds_dir.path();
   std::ofstream(ds / "icmi/test/000003/depth/000002.png") << "not a png";
   const fs::path out = ds / "gt_out";
   const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + ds.string() +
@@ -193,7 +196,8 @@ TEST(Cli, GtInfoLeavesNothingOnBadInput) {
 }
 
 TEST(Cli, GtInfoMatchesBopToolkitScripts) {
-  const fs::path d = Fresh("gtinfo");
+  const TempDir tmp = Fresh("gtinfo");
+  const fs::path& d = tmp.path();
   const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kDev.string() +
                                  " --dataset icmi --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.err;

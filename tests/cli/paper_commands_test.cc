@@ -3,12 +3,12 @@
 #include "cli/paper_commands.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "dataset/json_io.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -19,13 +19,7 @@ const fs::path kDev = kData / "golden/dev";
 const fs::path kSlice = kData / "ycbv_slice";
 const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
 // Parses argv like main() and runs; -1 when no paper subcommand was chosen.
 int RunCli(std::vector<std::string> argv) {
@@ -48,7 +42,8 @@ int RunCli(std::vector<std::string> argv) {
 TEST(PaperCommands, OtherSubcommandIsNotOurs) { EXPECT_EQ(RunCli({"other"}), -1); }
 
 TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
-  const fs::path dir = TempDir("cli_bop24");
+  const TempDir tmp("cli_bop24");
+  const fs::path& dir = tmp.path();
   const std::string csv = kDev / "results/synth_icmi-test.csv";
   EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "--results", csv, "--out", dir / "eval",
                     "--targets-filename", "test_targets_bop19.json", "-q"}),
@@ -70,11 +65,11 @@ TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
   testing::internal::CaptureStderr();
   EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "-q"}), 2);
   EXPECT_NE(testing::internal::GetCapturedStderr().find("--results"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 TEST(PaperCommands, PaperWritesTheTable) {
-  const fs::path dir = TempDir("cli_paper");
+  const TempDir tmp("cli_paper");
+  const fs::path& dir = tmp.path();
   testing::internal::CaptureStdout();
   EXPECT_EQ(
       RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "--obj-ids",
@@ -93,11 +88,11 @@ TEST(PaperCommands, PaperWritesTheTable) {
       RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "-q"}), 2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("models_info.json"), std::string::npos) << err;
-  fs::remove_all(dir);
 }
 
 TEST(PaperCommands, PaperOnGolden) {
-  const fs::path dir = TempDir("cli_paper_golden");
+  const TempDir tmp("cli_paper_golden");
+  const fs::path& dir = tmp.path();
   testing::internal::CaptureStdout();
   EXPECT_EQ(
       RunCli({"paper", "--datasets-path", kDev, "--results", kDev / "results/synth_icmi-test.csv",
@@ -116,11 +111,11 @@ TEST(PaperCommands, PaperOnGolden) {
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("bopeval: error:"), std::string::npos);
   EXPECT_NE(err.find("icmi"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 TEST(PaperCommands, BadCsvNamesFileLineField) {
-  const fs::path dir = TempDir("cli_bad");
+  const TempDir tmp("cli_bad");
+  const fs::path& dir = tmp.path();
   const fs::path csv = dir / "bad_icmi-test.csv";
   std::ofstream(csv) << "scene_id,im_id,obj_id,score,R,t,time\n"
                         "1,0,5,0.9,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n"
@@ -142,7 +137,6 @@ TEST(PaperCommands, BadCsvNamesFileLineField) {
     EXPECT_NE(err.find("score"), std::string::npos) << err;
     EXPECT_FALSE(fs::exists(dir / "eval")) << "nothing is written on bad input";
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

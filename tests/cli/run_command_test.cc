@@ -5,6 +5,7 @@
 
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -29,8 +30,8 @@ int RunCli(std::vector<std::string> argv) {
 }
 
 TEST(RunCommand, MrcNetWritesBopCsv) {
-  const fs::path out = fs::temp_directory_path() / "bopeval_runcmd" / "mrcnet_lmo-test.csv";
-  fs::remove(out);
+  const test_support::TempDir tmp("runcmd");
+  const fs::path out = tmp / "mrcnet_lmo-test.csv";
   ASSERT_EQ(
       RunCli({"run", "--runner", "mrcnet", "--datasets-path", (kFixture / "datasets").string(),
               "--dataset", "lmo", "--detections", (kFixture / "detections.json").string(),

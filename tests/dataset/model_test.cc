@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "core/input_error.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -24,7 +25,8 @@ TEST(PlyModel, KeepsFileVertexOrderAndCount) {
 
 TEST(PlyModel, MissingFileAndNoFaces) {
   EXPECT_THROW(LoadPlyModel("/nonexistent/obj.ply", 1), InputError);
-  const auto tmp = std::filesystem::temp_directory_path() / "bopeval_noface.ply";
+  const test_support::TempDir dir("noface");
+  const auto tmp = dir / "noface.ply";
   std::ofstream(tmp) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
                         "float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
   try {
@@ -35,7 +37,6 @@ TEST(PlyModel, MissingFileAndNoFaces) {
   }
   const ObjectModel pts = LoadPlyModel(tmp, 1, /*require_faces=*/false);
   EXPECT_EQ(pts.vertices.cols(), 3);
-  std::filesystem::remove(tmp);
 }
 
 TEST(ModelsInfo, ReadsSymmetries) {

@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "core/numeric.h"
 #include "dataset/json_io.h"
 #include "eval/errors_stage.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -28,13 +28,7 @@ const fs::path kLmoRef = kLmo / "bop_lmo-test";
 const fs::path kDev = kData / "golden/dev";
 const fs::path kSlice = kData / "ycbv_slice";
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
 std::string ReadGz(const fs::path& p) {
   gzFile f = gzopen(p.c_str(), "rb");
@@ -151,7 +145,7 @@ TEST(Bop24ErrorSpec, NamesAndDefaults) {
 class LmoGolden : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(TempDir("lmo_bop24"));
+    dir_ = new TempDir("lmo_bop24");
     const fs::path in = *dir_ / "bop_lmo-test";
     for (const char* sig : {"error=mssd_ntop=0", "error=mspd_ntop=0", "error=ad_ntop=0"}) {
       fs::create_directories(in / sig);
@@ -172,14 +166,13 @@ class LmoGolden : public ::testing::Test {
     summary_ = new Bop24Summary(ScoreBop24FromErrors(in, o));
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
     delete dir_;
     delete summary_;
   }
-  static fs::path* dir_;
+  static TempDir* dir_;
   static Bop24Summary* summary_;
 };
-fs::path* LmoGolden::dir_ = nullptr;
+TempDir* LmoGolden::dir_ = nullptr;
 Bop24Summary* LmoGolden::summary_ = nullptr;
 
 TEST_F(LmoGolden, GtListFromMatchesFile) {
@@ -341,7 +334,8 @@ DatasetData GoldenDev() {
 }
 
 TEST(RunBop24, GroundTruthCsvGivesMapOne) {
-  const fs::path dir = TempDir("bop24_gt");
+  const TempDir tmp("bop24_gt");
+  const fs::path& dir = tmp.path();
   const DatasetData data = GoldenDev();
   std::vector<Estimate> ests = GtEstimates(data);
   // An estimate of an object absent from the image's GT: dropped, never a
@@ -392,11 +386,11 @@ TEST(RunBop24, GroundTruthCsvGivesMapOne) {
   EXPECT_EQ(ReadText(dir / "rescored/scores_bop24.json"), ReadText(rd / "scores_bop24.json"));
   EXPECT_EQ(ReadText(dir / "rescored/error=mspd_ntop=0/matches_th=5.000_min-visib=0.100.json"),
             ReadText(rd / "error=mspd_ntop=0/matches_th=5.000_min-visib=0.100.json"));
-  fs::remove_all(dir);
 }
 
 TEST(RunBop24, CapAppliesBeforeEstIds) {
-  const fs::path dir = TempDir("bop24_cap");
+  const TempDir tmp("bop24_cap");
+  const fs::path& dir = tmp.path();
   const DatasetData data = GoldenDev();
   std::vector<Estimate> ests = GtEstimates(data);
   const fs::path csv = dir / "gt_icmi-test.csv";
@@ -424,11 +418,11 @@ TEST(RunBop24, CapAppliesBeforeEstIds) {
   EXPECT_EQ(records, images);
   EXPECT_EQ(images, 20);
   EXPECT_LT(s.types[0].map, 1.0);
-  fs::remove_all(dir);
 }
 
 TEST(RunBop24, YcbvSliceSmoke) {
-  const fs::path dir = TempDir("bop24_ycbv");
+  const TempDir tmp("bop24_ycbv");
+  const fs::path& dir = tmp.path();
   Bop24Options o;
   o.datasets_path = kSlice;
   o.out_dir = dir;
@@ -511,7 +505,6 @@ TEST(RunBop24, YcbvSliceSmoke) {
       EXPECT_EQ(th.ap.at(1), CocoAp(tp, 5)) << t.spec.Name() << " th " << t.spec.thresholds[k];
     }
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 // ../shared/golden): its error files, matches, scores and scores_bop19.json.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "eval/bop19.h"
 #include "eval/errors_stage.h"
 #include "eval/scores_stage.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -21,13 +21,7 @@ const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
 const fs::path kRef = kDev / "reference/synth_icmi-test";
 const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
 DatasetData Golden() {
   DatasetLoadOptions lo;
@@ -85,7 +79,8 @@ INSTANTIATE_TEST_SUITE_P(Golden, ErrorParity,
 TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
   EvalOptions opt;
   opt.datasets_path = kDev;
-  opt.out_dir = TempDir("eval");
+  const TempDir out_dir("eval");
+  opt.out_dir = out_dir.path();
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
                 ErrorType::kAdi};
   opt.quiet = true;
@@ -142,7 +137,8 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
 TEST(GoldenScores, FullBop19WithVsd) {
   EvalOptions opt;
   opt.datasets_path = kDev;
-  opt.out_dir = TempDir("bop19");
+  const TempDir out_dir("bop19");
+  opt.out_dir = out_dir.path();
   opt.quiet = true;  // default errors: vsd, mssd, mspd
   const EvalSummary s = RunEval(kCsv, opt);
   const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
@@ -172,7 +168,8 @@ TEST(GoldenScores, FullBop19WithVsd) {
 }
 
 TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {
-  const fs::path dir = TempDir("scores") / "synth_icmi-test";
+  const TempDir tmp("scores");
+  const fs::path dir = tmp / "synth_icmi-test";
   fs::create_directories(dir);
   for (const char* sig : {"error=mssd_ntop=-1", "error=mspd_ntop=-1", "error=ad_ntop=-1"}) {
     fs::create_directories(dir / sig);
@@ -223,7 +220,8 @@ TEST(GoldenScores, GroundTruthAsEstimatesScoresOne) {
       }
     }
   }
-  const fs::path tmp = TempDir("gt");
+  const TempDir tmp_dir("gt");
+  const fs::path& tmp = tmp_dir.path();
   const fs::path csv = tmp / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   EvalOptions opt;

@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "core/numeric.h"
 #include "dataset/json_io.h"
 #include "eval/scores_stage.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -28,13 +28,7 @@ const fs::path kSlice = kData / "ycbv_slice";
 const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
 TEST(Vocap, AppendixBVectors) {
   const VocapResult a = VocapAuc({0.01, 0.01, 0.05, kInf});
@@ -159,7 +153,8 @@ fs::path WriteGtCsv(const DatasetData& data, const fs::path& dir) {
 }
 
 TEST(PaperMetrics, GroundTruthCsvGivesOne) {
-  const fs::path dir = TempDir("paper_gt");
+  const TempDir tmp("paper_gt");
+  const fs::path& dir = tmp.path();
   const fs::path csv = WriteGtCsv(GoldenDev(), dir);
   for (AucVariant v : {AucVariant::kVocap, AucVariant::kGdrnpp}) {
     PaperOptions o;
@@ -189,11 +184,11 @@ TEST(PaperMetrics, GroundTruthCsvGivesOne) {
     EXPECT_EQ(j["table"]["rows"].size(), 6u + 2u);  // 6 objects, mean, all
     EXPECT_EQ(j["settings"]["auc"].get<std::string>(), AucVariantName(v));
   }
-  fs::remove_all(dir);
 }
 
 TEST(PaperMetrics, MissingInstCountIsAnInputError) {
-  const fs::path dir = TempDir("paper_bad_targets");
+  const TempDir tmp("paper_bad_targets");
+  const fs::path& dir = tmp.path();
   fs::copy(kSlice, dir / "slice", fs::copy_options::recursive);
   std::ofstream(dir / "slice/ycbv/images_only.json") << R"([{"scene_id": 48, "im_id": 1}])";
   PaperOptions o;
@@ -202,7 +197,6 @@ TEST(PaperMetrics, MissingInstCountIsAnInputError) {
   o.overrides.obj_ids = std::vector<int>{1};
   o.quiet = true;
   EXPECT_THROW(RunPaperMetrics(kSliceCsv, o), InputError);
-  fs::remove_all(dir);
 }
 
 // The YCB-V slice (scene 48, images 1, 36, 47, 83, 112, object 1, MegaPose
@@ -210,7 +204,8 @@ TEST(PaperMetrics, MissingInstCountIsAnInputError) {
 class YcbvSlice : public ::testing::TestWithParam<SymConvention> {};
 
 TEST_P(YcbvSlice, EndToEnd) {
-  const fs::path dir = TempDir("paper_ycbv");
+  const TempDir tmp("paper_ycbv");
+  const fs::path& dir = tmp.path();
   PaperOptions o;
   o.datasets_path = kSlice;
   o.out_dir = dir;
@@ -287,7 +282,6 @@ TEST_P(YcbvSlice, EndToEnd) {
   }
   EXPECT_EQ(sg.objects.at(1).auc_add, NumpyMean(rec));
   EXPECT_EQ(sg.objects.at(1).recall_add, r.recall_add);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Conventions, YcbvSlice,

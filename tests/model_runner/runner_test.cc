@@ -10,6 +10,7 @@
 #include "model_runner/csv_runner.h"
 #include "model_runner/driver.h"
 #include "model_runner/registry.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -20,8 +21,10 @@ const fs::path kLmoDetections =
     "/work/shared/real_data/lmo/detections_bop22_default/"
     "cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json";
 
+// Writes `text` to a file `name` in a folder of this process, removed at exit.
 fs::path Temp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("bopeval_runner_test_" + name);
+  static const test_support::TempDir dir("runner_test");
+  const fs::path p = dir / name;
   WriteFileAtomic(p, text);
   return p;
 }
@@ -221,7 +224,8 @@ TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
   o.options["command"] =
       "printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 1,1 2 3,0.1\\n' "
       "> {out}";
-  o.options["out"] = (fs::temp_directory_path() / "bopeval_cmd_out.csv").string();
+  const test_support::TempDir out_dir("cmd_out");
+  o.options["out"] = (out_dir / "cmd_out.csv").string();
   CommandRunner r3;
   e = ExpectInputError([&] { RunPoseRunner(&r3, o); });
   EXPECT_EQ(e.file(), o.options["out"]);

@@ -48,19 +48,10 @@ class FileLock {
   int fd_;
 };
 
-struct ProcessDir {
-  fs::path path = fs::temp_directory_path() / ("bopeval_reports_test_" + std::to_string(getpid()));
-  ~ProcessDir() {
-    if (!std::getenv("BOPEVAL_KEEP_TEST_OUTPUT")) {
-      std::error_code ec;
-      fs::remove_all(path, ec);
-    }
-  }
-};
-
+// Removed at exit (test_support::TempDir).
 const fs::path& ProcessRoot() {
-  static const ProcessDir d;
-  return d.path;
+  static const test_support::TempDir d("reports_test");
+  return d.path();
 }
 
 void BuildEvals(const fs::path& dir) {

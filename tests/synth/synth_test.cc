@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -34,6 +33,7 @@
 #include "symmetry/symmetry.h"
 #include "synth/procedural_mesh.h"
 #include "synth/synth_random.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -43,22 +43,11 @@ using Points = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 constexpr double kPi = std::numbers::pi;
 
 // Per-process temporary root (ctest runs every test in its own process, possibly in
-// parallel), removed after the tests.
-fs::path TempRoot() {
-  static const fs::path root =
-      fs::temp_directory_path() / ("bopeval_synth_test_" + std::to_string(::getpid()));
-  return root;
+// parallel), removed at exit.
+const fs::path& TempRoot() {
+  static const test_support::TempDir root("synth_test");
+  return root.path();
 }
-
-class RemoveTempRoot : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(TempRoot(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kRemoveTempRoot =
-    ::testing::AddGlobalTestEnvironment(new RemoveTempRoot);
 
 fs::path TempDir(const std::string& name) {
   const fs::path p = TempRoot() / name;

@@ -10,6 +10,7 @@
 #include "dataset/json_io.h"
 #include "model_runner/mrcnet/mrcnet_runner.h"
 #include "tests/model_runner/mrcnet/mrcnet_fixture_check.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -44,10 +45,10 @@ INSTANTIATE_TEST_SUITE_P(Layouts, MrcNetFixture, ::testing::Values("split", "mon
 
 // ---- bad input
 
-fs::path CopyModel(const std::string& name) {
-  const fs::path dst = fs::temp_directory_path() / ("bopeval_mrcnet_" + name);
-  fs::remove_all(dst);
-  fs::copy(kFixture / "split", dst, fs::copy_options::recursive);
+// A copy of the split model that a test may corrupt, removed when it goes.
+test_support::TempDir CopyModel(const std::string& name) {
+  test_support::TempDir dst("mrcnet_" + name);
+  fs::copy(kFixture / "split", dst.path(), fs::copy_options::recursive);
   return dst;
 }
 
@@ -60,7 +61,8 @@ void ReplaceInFile(const fs::path& p, const std::string& from, const std::string
 }
 
 TEST(MrcNetBadInput, ModelJsonKDoesNotMatchNetwork) {
-  const fs::path dir = CopyModel("badk");
+  const test_support::TempDir tmp = CopyModel("badk");
+  const fs::path& dir = tmp.path();
   ReplaceInFile(dir / "model.json", "\"num_rotation_bins\": 576", "\"num_rotation_bins\": 1944");
   const Fixture fx;
   MrcNetRunner runner;
@@ -81,7 +83,6 @@ TEST(MrcNetBadInput, ModelJsonKDoesNotMatchNetwork) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "num_rotation_bins");
   }
-  fs::remove_all(dir);
 }
 
 RunnerConfig FixtureConfig(const fs::path& model, bool tta) {
@@ -128,7 +129,8 @@ TEST(MrcNetBadInput, MissingImage) {
 }
 
 TEST(MrcNetBadInput, OnnxFileThatIsNotANetwork) {
-  const fs::path dir = CopyModel("garbage");
+  const test_support::TempDir tmp = CopyModel("garbage");
+  const fs::path& dir = tmp.path();
   WriteFileAtomic(dir / "heads1_b1.onnx", "this is not an ONNX model\n");
   MrcNetRunner runner;
   try {
@@ -147,11 +149,11 @@ TEST(MrcNetBadInput, OnnxFileThatIsNotANetwork) {
     EXPECT_EQ(e.file(), (dir / "heads1_b1.onnx").string());
     EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
   }
-  fs::remove_all(dir);
 }
 
 TEST(MrcNetBadInput, TtaNeedsBatchFour) {
-  const fs::path dir = CopyModel("nob4");
+  const test_support::TempDir tmp = CopyModel("nob4");
+  const fs::path& dir = tmp.path();
   ReplaceInFile(dir / "model.json", "\"batch_sizes\": [\n  1,\n  4\n ]", "\"batch_sizes\": [1]");
   MrcNetRunner runner;
   try {
@@ -160,7 +162,6 @@ TEST(MrcNetBadInput, TtaNeedsBatchFour) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "batch_sizes");
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -17,6 +16,7 @@
 
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -44,11 +44,9 @@ RunResult RunBopeval(const std::string& args, const fs::path& err_file) {
 }
 
 void RunOnSynth(bool tta) {
-  // Own folder per test and process: ctest runs the tests in parallel.
-  const fs::path tmp = fs::temp_directory_path() /
-                       fmt::format("bopeval_mrcnet_synth_{}_{}", tta ? "tta" : "nott", getpid());
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
+  // Own folder per test and process (ctest runs the tests in parallel), removed at return.
+  const test_support::TempDir tmp_dir(fmt::format("mrcnet_synth_{}", tta ? "tta" : "nott"));
+  const fs::path& tmp = tmp_dir.path();
   const fs::path err = tmp / "stderr.txt";
 
   const RunResult synth = RunBopeval(fmt::format("synth --out {} --quiet", tmp.string()), err);
@@ -106,8 +104,6 @@ void RunOnSynth(bool tta) {
   ASSERT_TRUE(j.contains("bop19_average_time_per_image"));
   EXPECT_GE(j["bop19_average_time_per_image"].get<double>(), 0.0);
   EXPECT_EQ(j.size(), 5u) << j.dump();
-
-  fs::remove_all(tmp);
 }
 
 TEST(MrcNetSynth, RunAndEvalTtaOn) { RunOnSynth(true); }
