@@ -5,9 +5,11 @@ target_link_libraries(bopeval_test_runner_plugin PRIVATE Eigen3::Eigen nlohmann_
 add_library(bopeval_test_not_a_plugin MODULE test_not_a_plugin.cc)
 
 # The runner API, registry, plugins, csv/command runners and driver (here), MRC-Net (mrcnet/).
+# runner_test.cc reads the gzip-compressed LM-O detections (tests/data/lmo_detections).
+find_package(ZLIB REQUIRED)
 bopeval_add_test(model_runner_test
   SOURCES runner_test.cc mrcnet/geometry_test.cc mrcnet/mrcnet_fixture_test.cc
-  LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
+  LIBS bopeval_model_runner bopeval_dataset bopeval_render ZLIB::ZLIB fmt::fmt)
 target_compile_definitions(model_runner_test PRIVATE
   BOPEVAL_TEST_PLUGIN="$<TARGET_FILE:bopeval_test_runner_plugin>"
   BOPEVAL_TEST_NOT_A_PLUGIN="$<TARGET_FILE:bopeval_test_not_a_plugin>")

@@ -1,8 +1,10 @@
 // Runner API: detections reader, registry, plugin loading, the csv and command runners and the
 // driver (on the MRC-Net fixture's tiny LM-O dataset).
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <fstream>
+#include <stdexcept>
 
 #include "core/input_error.h"
 #include "dataset/detections.h"
@@ -17,9 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
-const fs::path kLmoDetections =
-    "/work/shared/real_data/lmo/detections_bop22_default/"
-    "cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json";
+// The BOP'22 default CosyPose detections of LM-O without their RLE masks, gzip-compressed
+// (tests/data/lmo_detections/SOURCES.md).
+const fs::path kLmoDetectionsGz =
+    fs::path(BOPEVAL_TEST_DATA) / "lmo_detections/challenge2022-524061_lmo-test.json.gz";
 
 // Writes `text` to a file `name` in a folder of this process, removed at exit.
 fs::path Temp(const std::string& name, const std::string& text) {
@@ -52,26 +55,41 @@ TEST(Detections, ReadsFixture) {
   EXPECT_EQ(d[1].index, 1);
 }
 
+// The text of a gzip file.
+std::string ReadGz(const fs::path& p) {
+  gzFile f = gzopen(p.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open " + p.string());
+  std::string out;
+  char buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof(buf))) > 0) out.append(buf, n);
+  gzclose(f);
+  return out;
+}
+
 TEST(Detections, ReadsRealLmoFile) {
-  if (!fs::exists(kLmoDetections)) GTEST_SKIP() << "no shared LM-O detections";
-  const auto d = LoadDetections(kLmoDetections);
-  ASSERT_GT(d.size(), 100u);
+  const test_support::TempDir tmp("lmo_detections");
+  const fs::path file = tmp / "challenge2022-524061_lmo-test.json";
+  WriteFileAtomic(file, ReadGz(kLmoDetectionsGz));
+  const auto d = LoadDetections(file);
+  ASSERT_EQ(d.size(), 4572u);
   EXPECT_EQ(d[0].scene_id, 2);
   EXPECT_EQ(d[0].im_id, 217);
   EXPECT_EQ(d[0].obj_id, 12);
-  EXPECT_NEAR(d[0].bbox[0], 180.11715698242188, 1e-12);
-  // CosyPose's LM-O detector reports all 15 LM objects.
+  EXPECT_EQ(d[0].bbox[0], 180.11715698242188);  // record 0's bbox x in the file, parsed exactly
+  // CosyPose's LM-O detector reports all 15 LM objects: record 1 is object 2.
   const InputError e = ExpectInputError([&] {
-    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, kLmoDetections.string());
+    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, file.string());
   });
   EXPECT_EQ(e.field(), "[1].category_id");
   RunOptions o;
   o.datasets_path = kFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kLmoDetections;
+  o.detections = file;
   o.skip_other_objects = true;
   int skipped = 0;
   const RunnerConfig c = MakeRunnerConfig(o, &skipped);
+  // Counted in the file with Python (SOURCES.md): 1751 of the other LM objects, 2821 of LM-O's.
   EXPECT_EQ(skipped, 1751);
   EXPECT_EQ(c.detections.size(), 2821u);
   EXPECT_EQ(c.detections[0].index, 0);  // positions in the file are kept
