@@ -1,4 +1,4 @@
-// The MRC-Net runner (spec /work/shared/specs/mrcnet.md §2-§7, §9): per detection,
+// The MRC-Net runner (spec data_specs/mrcnet_inference.md §2-§7, §9): per detection,
 //   crops (4 in-plane rotations with TTA, 1 without) -> stage 1 (one batch) -> argmax bins ->
 //   classified pose -> shaded Embree render per crop -> stage 2 (one batch) -> 6D residual on
 //   the bin rotation, additive tau residuals -> undo Rz -> TTA selection: R from the crop with

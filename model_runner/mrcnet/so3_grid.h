@@ -1,4 +1,4 @@
-// The SO(3) rotation bins of MRC-Net (spec docs: /work/shared/specs/mrcnet.md §4): HEALPix
+// The SO(3) rotation bins of MRC-Net (spec data_specs/mrcnet_inference.md §4): HEALPix
 // sphere points x Hopf-fibration in-plane angles (Yershova et al. 2010), in the official bin
 // order (in-plane angle outer, sphere point inner; custom HEALPix ring order with mirrored
 // halves).
