@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -55,7 +56,28 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
         const GtInfo& o = ours[gt_id].info;
         const GtInfo& r = ref[gt_id];
         ++instances;
-        truncated += r.px_count_all > r.px_count_visib && r.bbox_obj[0] < 0;
+        // Truncation: bbox_obj [x, y, x_max - x, y_max - y] leaves the 640 x 480 image by more
+        // than `margin` pixels (a negative margin: is not at least -margin pixels inside).
+        const auto leaves = [](const std::array<int, 4>& b, int margin) {
+          return b[0] < -margin || b[1] < -margin || b[0] + b[2] > 639 + margin ||
+                 b[1] + b[3] > 479 + margin;
+        };
+        truncated += leaves(r.bbox_obj, 0);
+        // Ours: px_count_all counts the silhouette outside the image too, the mask does not.
+        long in_image = 0;
+        for (auto v : ours[gt_id].mask.data) in_image += v;
+        if (leaves(o.bbox_obj, 0)) {
+          EXPECT_GT(o.px_count_all, in_image);
+        } else {
+          EXPECT_EQ(o.px_count_all, in_image);
+        }
+        // The same instances as bop_toolkit's are truncated (the boxes agree to 1 px).
+        if (leaves(r.bbox_obj, 1)) {
+          EXPECT_TRUE(leaves(o.bbox_obj, 0));
+        }
+        if (!leaves(r.bbox_obj, -1)) {
+          EXPECT_FALSE(leaves(o.bbox_obj, 0));
+        }
         const double dv = std::abs(o.visib_fract - r.visib_fract);
         max_visib_diff = std::max(max_visib_diff, dv);
         EXPECT_LE(dv, 0.005);
@@ -105,7 +127,9 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
       instances, masks_checked, max_visib_diff, max_count_rel, max_mask_diff);
   EXPECT_EQ(instances, 70);
   EXPECT_GT(masks_checked, 0);
-  (void)truncated;
+  // bop_toolkit's scene_gt_info.json files: 11 of the 70 bbox_obj leave the image (counted
+  // with Python; one of them, scene 1 image 2 gt 2, by a single row).
+  EXPECT_EQ(truncated, 11);
 }
 
 TEST(GtInfo, TruncatedPlateCountsHiddenPartAsInvisible) {

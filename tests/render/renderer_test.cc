@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <thread>
@@ -220,14 +222,17 @@ class IcmiRenderTest : public ::testing::Test {
       std::snprintf(dir, sizeof(dir), "%06d", scene_id);
       const SceneGt gt = LoadSceneGt(kIcmi / "test" / dir / "scene_gt.json");
       const SceneCamera cams = LoadSceneCamera(kIcmi / "test" / dir / "scene_camera.json");
+      const SceneGtInfo info = LoadSceneGtInfo(kIcmi / "test" / dir / "scene_gt_info.json");
       for (const auto& [im_id, insts] : gt) {
-        for (const GtInstance& g : insts) poses_.push_back({g, cams.at(im_id).K});
+        for (size_t k = 0; k < insts.size(); ++k)
+          poses_.push_back({insts[k], cams.at(im_id).K, info.at(im_id).at(k)});
       }
     }
   }
   struct Pose {
     GtInstance gt;
     Eigen::Matrix3d K;
+    GtInfo ref_info;  // bop_toolkit's scene_gt_info.json entry
   };
   Renderer ren_;
   std::vector<Pose> poses_;
@@ -298,6 +303,8 @@ TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
 }
 
 TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
+  double max_rel = 0.0;
+  int inside = 0, truncated = 0;
   for (const Pose& p : poses_) {
     const DepthImage img =
         ren_.RenderDepth(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, p.K, kW, kH);
@@ -317,8 +324,27 @@ TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
         }
       }
     }
-    EXPECT_GE(all, in);
+    // bop_toolkit's calc_gt_info.py renders on the same 3x canvas: px_count_all is `all`.
+    const GtInfo& r = p.ref_info;
+    const double rel = std::abs(static_cast<double>(all - r.px_count_all)) / r.px_count_all;
+    max_rel = std::max(max_rel, rel);
+    EXPECT_LE(rel, 8e-4);  // measured max 4.4e-4 (Embree vs vispy at the silhouette edge)
+    // An object well inside the image has no pixel outside it; a truncated one has (its box
+    // bbox_obj = [x, y, x_max - x, y_max - y] leaves the image by 2 px or more).
+    const auto& b = r.bbox_obj;
+    const int margin = std::min({b[0], b[1], kW - 1 - (b[0] + b[2]), kH - 1 - (b[1] + b[3])});
+    if (margin >= 1) {
+      EXPECT_EQ(all, in);
+    }
+    if (margin <= -2) {
+      EXPECT_GT(all, in);
+    }
+    inside += margin >= 1;
+    truncated += margin <= -2;
   }
+  std::printf("large canvas: max |all - px_count_all| / px_count_all %.3g\n", max_rel);
+  EXPECT_EQ(inside, 59);
+  EXPECT_EQ(truncated, 10);
 }
 
 TEST(Renderer, TruncatedObjectCountsOutsideTheImageOnTheCanvas) {

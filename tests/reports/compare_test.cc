@@ -118,10 +118,9 @@ TEST(Compare, BadInputExitsTwoNamingTheFile) {
 }
 
 TEST(Compare, BopevalBinary) {
-  // The same subcommands inside `bopeval`, once cli/main.cc registers them.
+  // The same subcommands inside `bopeval` (cli/main.cc registers them).
   const auto help = RunCommand(std::string(BOPEVAL_BINARY) + " --help");
-  if (help.out.find("compare") == std::string::npos)
-    GTEST_SKIP() << "bopeval has no compare subcommand (cli/main.cc does not register it yet)";
+  EXPECT_NE(help.out.find("compare"), std::string::npos) << help.out;
   const std::string base = Fixture().synth_dir.string(), cand = Fixture().noisy_dir.string();
   EXPECT_EQ(RunCommand(std::string(BOPEVAL_BINARY) + " compare " + base + " " + base).code, 0);
   const auto fail = RunCommand(std::string(BOPEVAL_BINARY) + " compare " + base + " " + cand);

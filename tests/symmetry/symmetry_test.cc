@@ -26,8 +26,13 @@ TEST(Symmetry, ContinuousAxisWithFlipGives630) {
   info.symmetries_discrete.push_back(flip);
   const auto s = SymmetryTransformations(info);
   ASSERT_EQ(s.size(), 630u);  // ceil(pi / 0.01) = 315 per discrete element
+  // bop_toolkit's misc.get_symmetry_transformations: 2 pi / ceil(pi / max_sym_disc_step).
   const double step = 2.0 * M_PI / 315;
-  EXPECT_DOUBLE_EQ(step, 0.019946620022792336);
+  // The first step, read back from our transformation: a rotation about the axis by
+  // 0.019946620022792336 rad (2 * math.pi / 315 in Python).
+  const Eigen::AngleAxisd first(s[1].R);
+  EXPECT_NEAR(first.angle(), 0.019946620022792336, 1e-15);
+  EXPECT_TRUE(first.axis().isApprox(Eigen::Vector3d::UnitZ(), 1e-12));
   for (int i = 0; i < 315; ++i) {
     const Eigen::Matrix3d expected =
         Eigen::AngleAxisd(i * step, Eigen::Vector3d::UnitZ()).toRotationMatrix();

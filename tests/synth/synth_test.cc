@@ -161,10 +161,15 @@ fs::path SceneDir(const SynthFixture& f, int scene_id) {
 // Random numbers
 
 TEST(SynthRng, FixedFormulasGiveKnownValues) {
-  // mt19937_64 is specified by the standard: its 10000th output for the default seed.
-  std::mt19937_64 g;
-  g.discard(9999);
-  EXPECT_EQ(g(), 9981545732273789042ull);
+  // SynthRng is mt19937_64 seeded with its seed as is, so datasets are the same on every
+  // platform: the standard ([rand.predef]) fixes the 10000th output for the default seed 5489
+  // to 9981545732273789042. Uniform() keeps the top 53 bits of the next output.
+  SynthRng g(5489);
+  for (int i = 0; i < 9999; ++i) g.Bits();
+  EXPECT_EQ(g.Bits(), 9981545732273789042ull);
+  SynthRng h(5489);
+  for (int i = 0; i < 9999; ++i) h.Bits();
+  EXPECT_EQ(h.Uniform(), static_cast<double>(9981545732273789042ull >> 11) * 0x1.0p-53);
   SynthRng a(7), b(7);
   for (int i = 0; i < 1000; ++i) {
     const double u = a.Uniform();
