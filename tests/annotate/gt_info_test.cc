@@ -36,8 +36,9 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
     ren.AddModel(LoadPlyModel(kIcmi / "models_eval" / ("obj_" + Id6(obj_id) + ".ply"), obj_id));
   }
   int instances = 0, masks_checked = 0, truncated = 0;
-  double max_visib_diff = 0.0, max_count_rel = 0.0;
+  double max_visib_diff = 0.0, max_count_rel = 0.0, max_mask_rel = 0.0;
   long max_mask_diff = 0;
+  int max_bbox_diff = 0;
   for (int scene_id = 1; scene_id <= 4; ++scene_id) {
     const auto dir = kIcmi / "test" / Id6(scene_id);
     const SceneGt scene_gt = LoadSceneGt(dir / "scene_gt.json");
@@ -80,19 +81,21 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
         }
         const double dv = std::abs(o.visib_fract - r.visib_fract);
         max_visib_diff = std::max(max_visib_diff, dv);
-        EXPECT_LE(dv, 0.005);
+        EXPECT_LE(dv, 3.5e-4);  // measured max 1.93e-4
         for (auto [a, b] : {std::pair{o.px_count_all, r.px_count_all},
                             std::pair{o.px_count_valid, r.px_count_valid},
                             std::pair{o.px_count_visib, r.px_count_visib}}) {
           const double rel = std::abs(static_cast<double>(a - b)) / std::max<long>(b, 1);
           max_count_rel = std::max(max_count_rel, rel);
-          EXPECT_LE(rel, 0.01) << a << " vs " << b;
+          EXPECT_LE(rel, 1e-3) << a << " vs " << b;  // measured max 5.7e-4
         }
         if (r.px_count_visib == 0) {
           EXPECT_EQ(o.bbox_obj, r.bbox_obj);
           EXPECT_EQ(o.bbox_visib, r.bbox_visib);
         } else {
           for (int k = 0; k < 4; ++k) {
+            max_bbox_diff = std::max({max_bbox_diff, std::abs(o.bbox_obj[k] - r.bbox_obj[k]),
+                                      std::abs(o.bbox_visib[k] - r.bbox_visib[k])});
             EXPECT_LE(std::abs(o.bbox_obj[k] - r.bbox_obj[k]), 1) << k;
             EXPECT_LE(std::abs(o.bbox_visib[k] - r.bbox_visib[k]), 1) << k;
           }
@@ -109,13 +112,16 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
           const long d1 = MaskDiff(ours[gt_id].mask, ref_mask);
           const long d2 = MaskDiff(ours[gt_id].mask_visib, ref_visib);
           max_mask_diff = std::max({max_mask_diff, d1, d2});
-          EXPECT_LE(d1, std::max<long>(2, r.px_count_valid / 100 + 1));
           long n_mask = 0, n_visib = 0;
           for (auto v : ours[gt_id].mask.data) n_mask += v;
           for (auto v : ours[gt_id].mask_visib.data) n_visib += v;
+          // Measured: at most 3 pixels and 5.7e-4 of a mask differ.
+          EXPECT_LE(d1, std::max<long>(4, n_mask / 1000));
           EXPECT_EQ(n_visib, o.px_count_visib);
-          EXPECT_LE(d2, std::max<long>(2, n_visib / 100 + 1));
+          EXPECT_LE(d2, std::max<long>(4, n_visib / 1000));
           EXPECT_GE(n_mask, n_visib);
+          max_mask_rel = std::max({max_mask_rel, static_cast<double>(d1) / std::max(1L, n_mask),
+                                   static_cast<double>(d2) / std::max(1L, n_visib)});
           ++masks_checked;
         }
       }
@@ -123,8 +129,9 @@ TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
   }
   std::printf(
       "gt_info: %d instances, %d mask pairs; max |visib_fract diff| %.6f, max count "
-      "rel diff %.5f, max mask pixel diff %ld\n",
-      instances, masks_checked, max_visib_diff, max_count_rel, max_mask_diff);
+      "rel diff %.5f, max mask pixel diff %ld (rel %.5f), max bbox diff %d px\n",
+      instances, masks_checked, max_visib_diff, max_count_rel, max_mask_diff, max_mask_rel,
+      max_bbox_diff);
   EXPECT_EQ(instances, 70);
   EXPECT_GT(masks_checked, 0);
   // bop_toolkit's scene_gt_info.json files: 11 of the 70 bbox_obj leave the image (counted

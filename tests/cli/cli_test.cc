@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -202,6 +203,7 @@ TEST(Cli, GtInfoMatchesBopToolkitScripts) {
                                  " --dataset icmi --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.err;
   int n = 0;
+  double max_dv = 0.0, max_rel = 0.0;
   for (int scene = 1; scene <= 4; ++scene) {
     const std::string sc = fmt::format("{:06d}", scene);
     const Json ref = LoadJsonFile(kDev / "icmi/test" / sc / "scene_gt_info.json");
@@ -213,10 +215,14 @@ TEST(Cli, GtInfoMatchesBopToolkitScripts) {
       for (size_t g = 0; g < it->size(); ++g, ++n) {
         const Json& a = m[g];
         const Json& b = (*it)[g];
-        EXPECT_NEAR(a["visib_fract"].get<double>(), b["visib_fract"].get<double>(), 0.005);
+        max_dv = std::max(
+            max_dv, std::abs(a["visib_fract"].get<double>() - b["visib_fract"].get<double>()));
+        // Measured max 1.93e-4 (as tests/annotate/gt_info_test.cc).
+        EXPECT_NEAR(a["visib_fract"].get<double>(), b["visib_fract"].get<double>(), 3.5e-4);
         for (const char* k : {"px_count_all", "px_count_valid", "px_count_visib"}) {
           const double ref_n = b[k].get<double>();
-          EXPECT_LE(std::abs(a[k].get<double>() - ref_n), 0.01 * std::max(ref_n, 1.0))
+          max_rel = std::max(max_rel, std::abs(a[k].get<double>() - ref_n) / std::max(ref_n, 1.0));
+          EXPECT_LE(std::abs(a[k].get<double>() - ref_n), 1e-3 * std::max(ref_n, 1.0))  // 5.7e-4
               << sc << "/" << it.key() << "/" << g << " " << k;
         }
       }
@@ -224,6 +230,7 @@ TEST(Cli, GtInfoMatchesBopToolkitScripts) {
                              fmt::format("{:06d}_{:06d}.png", std::stoi(it.key()), 0)));
     }
   }
+  std::printf("gt-info: max |visib_fract diff| %.3g, max count rel diff %.3g\n", max_dv, max_rel);
   EXPECT_EQ(n, 70);
 }
 

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 #include "tests/test_support.h"
@@ -42,12 +46,18 @@ TEST(RunCommand, MrcNetWritesBopCsv) {
   ASSERT_EQ(ests.size(), 2u);
   EXPECT_TRUE(CheckTimings(ests, out.string()).available);
   const Json expected = LoadJsonFile(kFixture / "expected.json");
+  double max_dt = 0.0;
   for (const Json& c : expected["cases"]) {
     if (c["tta"].get<bool>()) continue;
     const Estimate& e = ests[c["det_index"].get<int>()];
-    // The CSV holds shortest round-trip doubles: same tolerances as the runner test.
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
+    // The CSV holds shortest round-trip doubles: the runner's own error (TTA off), measured
+    // max 6.98e-6 mm.
+    for (int i = 0; i < 3; ++i) {
+      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1.3e-5);
+    }
   }
+  std::printf("bopeval run vs PyTorch: max |dt| %.3g mm\n", max_dt);
 }
 
 TEST(RunCommand, BadInputExitsTwo) {

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -48,6 +50,7 @@ TEST_P(ErrorParity, PerEstimateErrorsEqualBopToolkit) {
   const ErrorSet ours = ComputeErrors(data, results, type, eo);
   const fs::path dir = kRef / ErrorSignature(type, -1);
   size_t pairs = 0;
+  double max_rel = 0.0;
   for (int scene_id : ours.scene_order) {
     const SceneErrors ref = LoadErrorFile(dir / fmt::format("errors_{:06d}.json", scene_id));
     const SceneErrors& mine = ours.scenes.at(scene_id);
@@ -61,13 +64,18 @@ TEST_P(ErrorParity, PerEstimateErrorsEqualBopToolkit) {
       for (size_t g = 0; g < ref[i].errors.size(); ++g) {
         EXPECT_EQ(mine[i].errors[g].gt_id, ref[i].errors[g].gt_id);
         EXPECT_EQ(mine[i].errors[g].visib_fract, ref[i].errors[g].visib_fract);
-        ExpectClose(mine[i].errors[g].values.at(0), ref[i].errors[g].values.at(0), 1e-9,
+        const double a = mine[i].errors[g].values.at(0), b = ref[i].errors[g].values.at(0);
+        if (std::isfinite(b))
+          max_rel = std::max(max_rel, std::abs(a - b) / std::max(1.0, std::abs(b)));
+        // Closed form: measured max relative 6.7e-15 (mspd), 6.7e-16 (ad, add, adi), 0 (mssd).
+        ExpectClose(mine[i].errors[g].values.at(0), ref[i].errors[g].values.at(0), 1e-14,
                     fmt::format("{} scene {} record {} gt {}", ErrorTypeName(type), scene_id, i,
                                 ref[i].errors[g].gt_id));
         ++pairs;
       }
     }
   }
+  std::printf("%s: max relative |diff| %.3g\n", ErrorTypeName(type).c_str(), max_rel);
   EXPECT_EQ(pairs, 93u);  // reference/summary.json: n_est_gt_pairs
 }
 
@@ -109,7 +117,8 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
     EXPECT_EQ(ts->recalls[1], summary["recall_at_0.1d"][t].get<double>()) << t;
   }
   // Our scores files are byte-identical to bop_toolkit's; matches agree in
-  // every field, errors to 1e-9 (they come from our own error values).
+  // every field, errors as the error files (they come from our own error values).
+  double max_rel = 0.0;
   for (const char* sig : {"error=mssd_ntop=-1", "error=mspd_ntop=-1", "error=ad_ntop=-1",
                           "error=add_ntop=-1", "error=adi_ntop=-1"}) {
     for (const auto& e : fs::directory_iterator(kRef / sig)) {
@@ -125,13 +134,17 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
           for (const char* k : {"est_id", "gt_id", "im_id", "obj_id", "scene_id", "valid",
                                 "gt_visib_fract", "score"})
             EXPECT_EQ(a[i][k], b[i][k]) << sig << "/" << f << " [" << i << "]." << k;
-          if (b[i]["error"].is_array())
-            ExpectClose(a[i]["error"][0].get<double>(), b[i]["error"][0].get<double>(), 1e-9,
-                        f + " error");
+          if (b[i]["error"].is_array()) {
+            const double x = a[i]["error"][0].get<double>(), y = b[i]["error"][0].get<double>();
+            if (std::isfinite(y))
+              max_rel = std::max(max_rel, std::abs(x - y) / std::max(1.0, std::abs(y)));
+            ExpectClose(x, y, 1e-14, f + " error");
+          }
         }
       }
     }
   }
+  std::printf("matches errors: max relative |diff| %.3g\n", max_rel);
 }
 
 TEST(GoldenScores, FullBop19WithVsd) {
@@ -144,27 +157,32 @@ TEST(GoldenScores, FullBop19WithVsd) {
   const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
   const Json mine = LoadJsonFile(opt.out_dir / "synth_icmi-test/scores_bop19.json");
   ASSERT_EQ(mine.size(), 5u);
-  // VSD depends on the renderer (Embree vs vispy): the tolerance is 1e-3; on this
-  // case the 100 VSD recalls and hence the file come out identical.
-  EXPECT_NEAR(mine["bop19_average_recall_vsd"].get<double>(),
-              ref["bop19_average_recall_vsd"].get<double>(), 1e-3);
-  EXPECT_NEAR(mine["bop19_average_recall"].get<double>(), ref["bop19_average_recall"].get<double>(),
-              1e-3);
+  // VSD depends on the renderer (Embree vs vispy; per-value differences up to 5.3e-4, see
+  // tests/metrics/vsd_test.cc), but on this case no est-GT pair lands on the other side of a
+  // threshold: the 100 VSD recalls and hence the file come out identical (measured 0). A
+  // recall moves in steps of 1/68 (68 GT instances), so any tolerance below that is equality.
+  EXPECT_EQ(mine["bop19_average_recall_vsd"], ref["bop19_average_recall_vsd"]);
+  EXPECT_EQ(mine["bop19_average_recall"], ref["bop19_average_recall"]);
   EXPECT_EQ(mine["bop19_average_recall_mssd"], ref["bop19_average_recall_mssd"]);
   EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
   EXPECT_EQ(mine["bop19_average_time_per_image"], ref["bop19_average_time_per_image"]);
-  // Per (tau, theta) VSD recalls within 1e-3 of bop_toolkit's scores files.
+  // Per (tau, theta) VSD recalls equal to bop_toolkit's scores files.
   const ErrorTypeScores* vsd = s.Find(ErrorType::kVsd);
   ASSERT_NE(vsd, nullptr);
   ASSERT_EQ(vsd->recalls.size(), 100u);
   size_t k = 0;
+  double max_vsd = 0.0;
   for (double tau : Bop19Fractions()) {
     for (double th : Bop19Fractions()) {
       const Json r = LoadJsonFile(kRef / ErrorSignature(ErrorType::kVsd, -1, 15.0, tau) /
                                   ("scores_" + ScoreSignature(th, -1) + ".json"));
-      EXPECT_NEAR(vsd->recalls[k++], r["recall"].get<double>(), 1e-3) << tau << " " << th;
+      max_vsd = std::max(max_vsd, std::abs(vsd->recalls[k] - r["recall"].get<double>()));
+      EXPECT_EQ(vsd->recalls[k++], r["recall"].get<double>()) << tau << " " << th;
     }
   }
+  std::printf("VSD recalls: max |diff| %.3g; AR_vsd |diff| %.3g\n", max_vsd,
+              std::abs(mine["bop19_average_recall_vsd"].get<double>() -
+                       ref["bop19_average_recall_vsd"].get<double>()));
 }
 
 TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {

@@ -252,13 +252,14 @@ TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
     for (int k = 0; k < 10; ++k) {
       const double d = std::abs(ours[static_cast<size_t>(k)] - ref_vals[static_cast<size_t>(k)]);
       ++n;
-      within += d <= 2e-3;
+      within += d <= 1e-4;
       sum_diff += d;
       if (d > max_diff) {
         max_diff = d;
         worst = key;
       }
-      EXPECT_LE(d, 0.01) << "scene " << key.scene_id << " im " << key.im_id << " obj " << key.obj_id
+      // Measured max 5.3e-4 (Embree vs vispy depth at the silhouette edges).
+      EXPECT_LE(d, 1e-3) << "scene " << key.scene_id << " im " << key.im_id << " obj " << key.obj_id
                          << " est " << key.est_id << " gt " << key.gt_id << " tau "
                          << taus[static_cast<size_t>(k)] << ": ours "
                          << ours[static_cast<size_t>(k)] << " ref "
@@ -268,12 +269,14 @@ TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
   const double frac = static_cast<double>(within) / static_cast<double>(n);
   std::printf(
       "VSD parity: %ld values (%zu pairs x 10 taus), max |diff| %.3g (scene %d im %d obj "
-      "%d est %d gt %d), mean |diff| %.3g, within 2e-3: %.4f\n",
+      "%d est %d gt %d), mean |diff| %.3g, within 1e-4: %.4f\n",
       n, ref.size(), max_diff, worst.scene_id, worst.im_id, worst.obj_id, worst.est_id, worst.gt_id,
       sum_diff / n, frac);
   std::printf("VSD time: %.3f ms per rendered est-GT pair (%ld pairs, 2 renders each)\n",
               rendered_pairs > 0 ? total_ms / rendered_pairs : 0.0, rendered_pairs);
-  EXPECT_GE(frac, 0.99);
+  // Measured: 92.0 % of the values within 1e-4, mean |diff| 2.35e-5.
+  EXPECT_GE(frac, 0.9);
+  EXPECT_LE(sum_diff / n, 4e-5);
 }
 
 TEST(Vsd, GtPoseAsEstimateIsZeroAndFarEstimateIsOne) {

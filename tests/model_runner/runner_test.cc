@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -269,12 +272,20 @@ TEST(Driver, MrcNetEndToEnd) {
   const RunSummary s = RunPoseRunner(runner.get(), o);
   ASSERT_EQ(s.estimates.size(), 2u);
   const Json expected = LoadJsonFile(kFixture / "expected.json");
+  double max_dt = 0.0, max_dR = 0.0;
   for (const Json& c : expected["cases"]) {
     if (!c["tta"].get<bool>()) continue;
     const Estimate& e = s.estimates[c["det_index"].get<int>()];
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 1e-4);
+    for (int i = 0; i < 3; ++i) {
+      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 3.5e-6);  // measured max 1.87e-6 mm
+    }
+    for (int i = 0; i < 9; ++i) {
+      max_dR = std::max(max_dR, std::abs(e.R(i / 3, i % 3) - c["R"][i].get<double>()));
+      EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 9e-6);  // measured max 4.76e-6
+    }
   }
+  std::printf("driver vs PyTorch: max |dt| %.3g mm, max |dR| %.3g\n", max_dt, max_dR);
   EXPECT_GT(s.estimates[0].time, 0.0);
   EXPECT_EQ(s.estimates[0].time, s.estimates[1].time);  // one per-image time
   EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);

@@ -170,7 +170,8 @@ TEST(Renderer, RotatedCubeMatchesSlabIntersection) {
       const bool hit = SlabHit(R, t, h, d, &s_in, &margin);
       if (std::abs(margin) < 0.05) continue;  // too close to an edge to decide
       if (hit) {
-        ASSERT_NEAR(r.depth.at(x, y), s_in, 1e-3) << x << "," << y;
+        // Measured max 3.05e-5: the float rounding of the exact depth (half an ulp at 512-1024).
+        ASSERT_NEAR(r.depth.at(x, y), s_in, 6.1e-5) << x << "," << y;
         ASSERT_EQ(r.mask.data[static_cast<size_t>(y) * kW + x], 1);
         ++checked_hits;
       } else {
@@ -185,9 +186,10 @@ TEST(Renderer, RotatedCubeMatchesSlabIntersection) {
   // cube; its outward normal (0, 0, -1) in the camera frame is R * (0, 0, -1).
   const Eigen::Vector3f n = r.normals[static_cast<size_t>(240) * kW + 320];
   const Eigen::Vector3d expected_n = R * Eigen::Vector3d(0, 0, -1);
-  EXPECT_NEAR(n.x(), expected_n.x(), 1e-6);
-  EXPECT_NEAR(n.y(), expected_n.y(), 1e-6);
-  EXPECT_NEAR(n.z(), expected_n.z(), 1e-6);
+  // Measured max 1.1e-8 (float normal).
+  EXPECT_NEAR(n.x(), expected_n.x(), 2.2e-8);
+  EXPECT_NEAR(n.y(), expected_n.y(), 2.2e-8);
+  EXPECT_NEAR(n.z(), expected_n.z(), 2.2e-8);
   EXPECT_EQ(r.normals[0], Eigen::Vector3f::Zero());  // background
 }
 

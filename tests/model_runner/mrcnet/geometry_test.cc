@@ -242,8 +242,9 @@ TEST(Crop, GeometryAndIntrinsics) {
   const Eigen::Vector3d x_img = K * X;
   const Eigen::Vector2d via_warp = g1.crop_from_image * (x_img / x_img.z());
   const Eigen::Vector3d x_roi = g1.K_roi * (g1.Rz * X);
-  EXPECT_NEAR(via_warp.x(), x_roi.x() / x_roi.z(), 1e-3);  // fx != fy: shear ~ 1e-3 px
-  EXPECT_NEAR(via_warp.y(), x_roi.y() / x_roi.z(), 1e-3);
+  // Equal up to rounding also for fx != fy: measured max 1.42e-13 px.
+  EXPECT_NEAR(via_warp.x(), x_roi.x() / x_roi.z(), 2.5e-13);
+  EXPECT_NEAR(via_warp.y(), x_roi.y() / x_roi.z(), 2.5e-13);
   // fov: official = (c' - c) / f, training = (c' - pp) / f.
   const Eigen::Vector3d f0 = FovVector(g0, b, K, FovMode::kOfficial);
   EXPECT_NEAR(f0.x(), 0.0, 1e-15);  // K I K^-1 c = c up to rounding
