@@ -101,6 +101,7 @@ TEST(PaperCommands, PaperOnGolden) {
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("AUC ADD-S"), std::string::npos);
   const Json j = LoadJsonFile(dir / "synth_icmi-test/scores_paper_bopsym.json");
+  // bop_toolkit's "ad" recall at 0.1 d (reference/summary.json: 44 of 68 instances).
   EXPECT_EQ(j["all_instances"]["recall_add_s"].get<double>(), 0.6470588235294118);
   // The papers' convention is unknown for icmi: asked for explicitly, a one-line error, exit 2.
   testing::internal::CaptureStderr();

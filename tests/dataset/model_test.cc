@@ -42,7 +42,7 @@ TEST(PlyModel, MissingFileAndNoFaces) {
 TEST(ModelsInfo, ReadsSymmetries) {
   const auto info = LoadModelsInfo(kIcmi / "models_eval/models_info.json");
   ASSERT_EQ(info.size(), 6u);
-  EXPECT_DOUBLE_EQ(info.at(1).diameter, 95.43508877980886);
+  EXPECT_DOUBLE_EQ(info.at(1).diameter, 95.43508877980886);  // the file's value
   ASSERT_EQ(info.at(1).symmetries_continuous.size(), 1u);
   EXPECT_DOUBLE_EQ(info.at(1).symmetries_continuous[0].offset.x(), 8.973);
   EXPECT_EQ(info.at(2).symmetries_discrete.size(), 3u);

@@ -87,6 +87,10 @@ void ExpectJsonNear(const Json& a, const Json& b, double tol, const std::string&
 // ---------------------------------------------------------------------------
 // Appendix B and small units.
 
+// ../shared/specs/bop_protocol.md Appendix B; by hand: F,T,T,F,T,F with N = 6 has interpolated
+// precision 2/3 for r <= 2/6 (34 of the 101 points) and 3/5 for r <= 3/6 (17 more), so
+// AP = (34 * 2/3 + 17 * 3/5) / 101; T,F,T with N = 4 gives (26 * 1 + 26 * 2/3) / 101. Both
+// reproduced bit for bit by a Python emulation of numpy's pairwise mean.
 TEST(CocoAp, AppendixBVectors) {
   EXPECT_EQ(CocoAp({false, true, true, false, true, false}, 6), 0.32541254125412544);
   EXPECT_EQ(CocoAp({true, false, true}, 4), 0.4224422442244225);
@@ -161,7 +165,7 @@ class LmoGolden : public ::testing::Test {
     o.gt_from_matches = *dir_ / "gt.json";
     o.scores_dir = *dir_ / "out";
     // Error files hold no times and the run's CSV is not public: the golden
-    // value is an input here (RunBop24 computes it from the CSV).
+    // value (scores_bop24.json) is an input here (RunBop24 computes it from the CSV).
     o.average_time_per_image = 0.01361831938266754;
     summary_ = new Bop24Summary(ScoreBop24FromErrors(in, o));
   }
@@ -230,6 +234,7 @@ TEST_F(LmoGolden, AdTenMillimetreFile) {
             Golden(kLmoRef / (base + "matches_th=10.000_min-visib=0.100.json")));
   EXPECT_EQ(Bop24ScoresFileText(s),
             Golden(kLmoRef / (base + "scores_th=10.000_min-visib=0.100.json")));
+  // error=ad_ntop=0/scores_th=10.000_min-visib=0.100.json, object 11.
   EXPECT_EQ(s.ap.at(11), 0.41552075805636224);
 }
 
@@ -269,7 +274,7 @@ TEST_F(LmoGolden, ScoresBop24AllKeys) {
   ExpectJsonNear(ParseJsonText(ours, "ours"), ParseJsonText(ref, "ref"), 1e-12, "scores_bop24",
                  &numbers);
   EXPECT_EQ(numbers, 9);
-  // The real numbers.
+  // The real numbers: bop_toolkit's scores_bop24.json (tests/data/lmo_bop24).
   const Json j = summary_->Bop24Json();
   EXPECT_NEAR(j["bop24_mAP_mssd"].get<double>(), 0.5743372893784372, 1e-12);
   EXPECT_NEAR(j["bop24_mAP_mssd_mm"].get<double>(), 0.10883322736732945, 1e-12);
@@ -300,7 +305,10 @@ TEST_F(LmoGolden, NumpyMeansAgreeToAnUlp) {
   Bop24TypeScores mm = *summary_->Find("mssd_mm");
   EXPECT_EQ(mm.map, 0.10883322736732945);  // pandas (the golden file)
   AggregateBop24(&mm, Bop24Means::kNumpy);
-  EXPECT_EQ(mm.map, 0.10883322736732944);  // numpy
+  // numpy: np.mean over the 8 objects of np.mean over the 10 mm thresholds of the APs in
+  // error=mssd_ntop=0/scores_th=<2..20>.json, computed with a Python emulation of numpy's
+  // pairwise sum (bop_protocol.md §5.6).
+  EXPECT_EQ(mm.map, 0.10883322736732944);
 }
 
 // ---------------------------------------------------------------------------
@@ -482,7 +490,8 @@ TEST(RunBop24, YcbvSliceSmoke) {
   EXPECT_EQ(j["bop24_mAP_mssd_mm"].get<double>(), 0.0);
   EXPECT_EQ(j["bop24_mAP_mspd"].get<double>(), 0.7);
   EXPECT_EQ(j["bop24_mAP"].get<double>(), (0.6 + 0.7) / 2);
-  // The mean of the 5 per-image times of the CSV rows.
+  // The mean of the 5 per-image times of the CSV rows (Python: sum(times) / 5 in file order,
+  // numpy's order for n < 8).
   EXPECT_EQ(s.average_time_per_image, 26.218841445922852);
   // Hand check of every AP: with one detection per image and N = 5, the AP
   // is CocoAp of the TP pattern in descending score order.

@@ -30,6 +30,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using test_support::TempDir;
 
+// ../shared/specs/bop_protocol.md Appendix B (VOCap, §7.2), hand-checkable.
 TEST(Vocap, AppendixBVectors) {
   const VocapResult a = VocapAuc({0.01, 0.01, 0.05, kInf});
   EXPECT_EQ(a.auc, 0.7000000000000001);  // the tie at 0.01 adds 0.01 * 0.25
@@ -98,6 +99,7 @@ TEST(PaperMetrics, GoldenRecallAtTenthOfDiameterEqualsBopToolkit) {
   EXPECT_EQ(s.all_instances.recall_add, ref["add"].get<double>());
   EXPECT_EQ(s.all_instances.recall_adds, ref["adi"].get<double>());
   EXPECT_EQ(s.all_instances.recall_add_s, ref["ad"].get<double>());
+  // reference/summary.json's recall_at_0.1d: 25, 50 and 44 of the 68 instances.
   EXPECT_EQ(s.all_instances.recall_add, 0.36764705882352944);
   EXPECT_EQ(s.all_instances.recall_adds, 0.7352941176470589);
   EXPECT_EQ(s.all_instances.recall_add_s, 0.6470588235294118);
@@ -255,6 +257,9 @@ TEST_P(YcbvSlice, EndToEnd) {
   }
   area += (0.1 - prev) * 1.0;
   EXPECT_NEAR(r.auc_add, 10 * area, 1e-15);
+  // Our own output, pinned. Independently: ADD of the 5 CSV rows against scene_gt.json on
+  // the slice's mesh (7846 vertices, float32 -> double, sequential sums) in plain Python and
+  // the formula above give 0.7345352164121477, 6e-16 away.
   EXPECT_NEAR(r.auc_add, 0.7345352164121471, 1e-15);
   EXPECT_EQ(r.auc_add, VocapAuc(add_m).auc);
   EXPECT_EQ(r.auc_adds, VocapAuc(adds_m).auc);

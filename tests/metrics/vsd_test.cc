@@ -49,6 +49,8 @@ Eigen::Matrix3d TestK() {
   return K;
 }
 
+// bop_toolkit's eval_bop19_pose.py: np.arange(0.05, 0.51, 0.05), i.e. 0.05 + i * 0.05 in
+// double (Python: 0.05 + 2 * 0.05 == 0.15000000000000002).
 TEST(Vsd, Taus) {
   const std::vector<double> taus = BopVsdTaus();
   ASSERT_EQ(taus.size(), 10u);

@@ -156,6 +156,7 @@ TEST(Renderer, RotatedCubeMatchesSlabIntersection) {
   Renderer ren;
   ren.AddModel(MakeCube(3, h));
   const Eigen::Matrix3d K = MakeK(600.0, 610.0, 319.5, 239.5);
+  // pi / 6.
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.5235987755982988, Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
