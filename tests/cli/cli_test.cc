@@ -1,8 +1,8 @@
 // End-to-end tests of the `bopeval` binary, run as a user would.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,17 +26,13 @@ RunResult RunBopeval(const std::string& args) {
   return test_support::RunCommand(std::string(BOPEVAL_BINARY) + " " + args);
 }
 
-fs::path Fresh(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_cli_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
+
+TempDir Fresh(const std::string& name) { return TempDir("cli_" + name); }
 
 // A copy of the golden dataset that a test may corrupt.
-fs::path CopyDataset(const std::string& name) {
-  const fs::path d = Fresh(name);
+TempDir CopyDataset(const std::string& name) {
+  TempDir d = Fresh(name);
   fs::copy(kDev / "icmi", d / "icmi", fs::copy_options::recursive);
   return d;
 }
@@ -87,7 +83,8 @@ TEST(Cli, HelpListsSubcommands) {
 }
 
 TEST(Cli, BadCsvRows) {
-  const fs::path d = Fresh("badcsv");
+  const TempDir tmp = Fresh("badcsv");
+  const fs::path& d = tmp.path();
   const std::string l2 = Line(2);
   struct Case {
     std::string line, what;
@@ -111,7 +108,8 @@ TEST(Cli, BadCsvRows) {
 }
 
 TEST(Cli, OptionValuesAreChecked) {
-  const fs::path d = Fresh("options");
+  const TempDir tmp = Fresh("options");
+  const fs::path d = tmp.path();
   const std::string eval = EvalArgs(kDev, kCsv);
   ExpectBadInput(eval + " --sym-obj-ids a,b", d,
                  "bopeval: error: --sym-obj-ids: 'a' is not an integer");
@@ -130,14 +128,16 @@ TEST(Cli, OptionValuesAreChecked) {
 }
 
 TEST(Cli, MissingAndMalformedFiles) {
-  const fs::path d = Fresh("missing");
+  const TempDir tmp = Fresh("missing");
+  const fs::path& d = tmp.path();
   {
     const RunResult r = RunBopeval(EvalArgs(kDev, d / "nope_icmi-test.csv") + " --quiet");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("nope_icmi-test.csv"), std::string::npos) << r.err;
   }
   {  // malformed scene_gt.json
-    const fs::path ds = CopyDataset("badjson");
+    const TempDir ds_dir = CopyDataset("badjson");
+    const fs::path& ds = ds_dir.path();
     const fs::path gt = ds / "icmi/test/000002/scene_gt.json";
     std::string text = ReadFileText(gt);
     const size_t at = text.find("\"cam_R_m2c\"");
@@ -147,14 +147,16 @@ TEST(Cli, MissingAndMalformedFiles) {
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "000002/scene_gt.json:");
   }
   {  // PLY without faces
-    const fs::path ds = CopyDataset("noface");
+    const TempDir ds_dir = CopyDataset("noface");
+    const fs::path& ds = ds_dir.path();
     std::ofstream(ds / "icmi/models_eval/obj_000003.ply")
         << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
            "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "obj_000003.ply");
   }
   {  // missing models_info.json
-    const fs::path ds = CopyDataset("noinfo");
+    const TempDir ds_dir = CopyDataset("noinfo");
+    const fs::path& ds = ds_dir.path();
     fs::remove(ds / "icmi/models_eval/models_info.json");
     ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "models_info.json");
   }
@@ -173,7 +175,8 @@ std::map<std::string, std::string> TreeBytes(const fs::path& root) {
 }
 
 TEST(Cli, SameBytesForOneAndTwoThreads) {
-  const fs::path d = Fresh("threads");
+  const TempDir tmp = Fresh("threads");
+  const fs::path& d = tmp.path();
   const std::string args = EvalArgs(kDev, kCsv, "vsd,mssd,mspd,ad,add,adi") + " --quiet";
   ASSERT_EQ(RunBopeval(args + " --threads 1 --out " + (d / "t1").string()).code, 0);
   ASSERT_EQ(RunBopeval(args + " --threads 2 --out " + (d / "t2").string()).code, 0);
@@ -183,7 +186,8 @@ TEST(Cli, SameBytesForOneAndTwoThreads) {
 }
 
 TEST(Cli, ScoresOnBopToolkitTree) {
-  const fs::path d = Fresh("scores");
+  const TempDir tmp = Fresh("scores");
+  const fs::path& d = tmp.path();
   fs::copy(kDev / "reference/synth_icmi-test", d / "synth_icmi-test", fs::copy_options::recursive);
   const RunResult r = RunBopeval("scores --quiet --datasets-path " + kDev.string() +
                                  " --result-dir " + (d / "synth_icmi-test").string() +
@@ -196,7 +200,8 @@ TEST(Cli, ScoresOnBopToolkitTree) {
 }
 
 TEST(Cli, GtInfoLeavesNothingOnBadInput) {
-  const fs::path ds = CopyDataset("gtinfo_bad");
+  const TempDir ds_dir = CopyDataset("gtinfo_bad");
+  const fs::path& ds = ds_dir.path();
   std::ofstream(ds / "icmi/test/000003/depth/000002.png") << "not a png";
   const fs::path out = ds / "gt_out";
   const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + ds.string() +
@@ -212,11 +217,13 @@ TEST(Cli, GtInfoLeavesNothingOnBadInput) {
 }
 
 TEST(Cli, GtInfoMatchesBopToolkitScripts) {
-  const fs::path d = Fresh("gtinfo");
+  const TempDir tmp = Fresh("gtinfo");
+  const fs::path& d = tmp.path();
   const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kDev.string() +
                                  " --dataset icmi --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.err;
   int n = 0;
+  double max_dv = 0.0, max_rel = 0.0;
   for (int scene = 1; scene <= 4; ++scene) {
     const std::string sc = fmt::format("{:06d}", scene);
     const Json ref = LoadJsonFile(kDev / "icmi/test" / sc / "scene_gt_info.json");
@@ -228,10 +235,14 @@ TEST(Cli, GtInfoMatchesBopToolkitScripts) {
       for (size_t g = 0; g < it->size(); ++g, ++n) {
         const Json& a = m[g];
         const Json& b = (*it)[g];
-        EXPECT_NEAR(a["visib_fract"].get<double>(), b["visib_fract"].get<double>(), 0.005);
+        max_dv = std::max(
+            max_dv, std::abs(a["visib_fract"].get<double>() - b["visib_fract"].get<double>()));
+        // Measured max 1.93e-4 (as tests/annotate/gt_info_test.cc).
+        EXPECT_NEAR(a["visib_fract"].get<double>(), b["visib_fract"].get<double>(), 3.5e-4);
         for (const char* k : {"px_count_all", "px_count_valid", "px_count_visib"}) {
           const double ref_n = b[k].get<double>();
-          EXPECT_LE(std::abs(a[k].get<double>() - ref_n), 0.01 * std::max(ref_n, 1.0))
+          max_rel = std::max(max_rel, std::abs(a[k].get<double>() - ref_n) / std::max(ref_n, 1.0));
+          EXPECT_LE(std::abs(a[k].get<double>() - ref_n), 1e-3 * std::max(ref_n, 1.0))  // 5.7e-4
               << sc << "/" << it.key() << "/" << g << " " << k;
         }
       }
@@ -239,6 +250,7 @@ TEST(Cli, GtInfoMatchesBopToolkitScripts) {
                              fmt::format("{:06d}_{:06d}.png", std::stoi(it.key()), 0)));
     }
   }
+  std::printf("gt-info: max |visib_fract diff| %.3g, max count rel diff %.3g\n", max_dv, max_rel);
   EXPECT_EQ(n, 70);
 }
 

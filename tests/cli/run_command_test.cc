@@ -1,9 +1,14 @@
 // `bopeval run` (cli/run_command.cc), in-process through BopevalMain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "cli/command.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -14,8 +19,8 @@ const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
 int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
 
 TEST(RunCommand, MrcNetWritesBopCsv) {
-  const fs::path out = fs::temp_directory_path() / "bopeval_runcmd" / "mrcnet_lmo-test.csv";
-  fs::remove(out);
+  const test_support::TempDir tmp("runcmd");
+  const fs::path out = tmp / "mrcnet_lmo-test.csv";
   ASSERT_EQ(
       RunCli({"run", "--runner", "mrcnet", "--datasets-path", (kFixture / "datasets").string(),
               "--dataset", "lmo", "--detections", (kFixture / "detections.json").string(),
@@ -26,12 +31,18 @@ TEST(RunCommand, MrcNetWritesBopCsv) {
   ASSERT_EQ(ests.size(), 2u);
   EXPECT_TRUE(CheckTimings(ests, out.string()).available);
   const Json expected = LoadJsonFile(kFixture / "expected.json");
+  double max_dt = 0.0;
   for (const Json& c : expected["cases"]) {
     if (c["tta"].get<bool>()) continue;
     const Estimate& e = ests[c["det_index"].get<int>()];
-    // The CSV holds shortest round-trip doubles: same tolerances as the runner test.
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
+    // The CSV holds shortest round-trip doubles: the runner's own error (TTA off), measured
+    // max 6.98e-6 mm.
+    for (int i = 0; i < 3; ++i) {
+      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1.3e-5);
+    }
   }
+  std::printf("bopeval run vs PyTorch: max |dt| %.3g mm\n", max_dt);
 }
 
 TEST(RunCommand, BadInputExitsTwo) {

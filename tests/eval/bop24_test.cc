@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "core/numeric.h"
 #include "dataset/json_io.h"
 #include "eval/errors_stage.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -28,13 +28,7 @@ const fs::path kLmoRef = kLmo / "bop_lmo-test";
 const fs::path kDev = kData / "golden/dev";
 const fs::path kSlice = kData / "ycbv_slice";
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
 std::string ReadGz(const fs::path& p) {
   gzFile f = gzopen(p.c_str(), "rb");
@@ -93,6 +87,10 @@ void ExpectJsonNear(const Json& a, const Json& b, double tol, const std::string&
 // ---------------------------------------------------------------------------
 // Appendix B and small units.
 
+// ../shared/specs/bop_protocol.md Appendix B; by hand: F,T,T,F,T,F with N = 6 has interpolated
+// precision 2/3 for r <= 2/6 (34 of the 101 points) and 3/5 for r <= 3/6 (17 more), so
+// AP = (34 * 2/3 + 17 * 3/5) / 101; T,F,T with N = 4 gives (26 * 1 + 26 * 2/3) / 101. Both
+// reproduced bit for bit by a Python emulation of numpy's pairwise mean.
 TEST(CocoAp, AppendixBVectors) {
   EXPECT_EQ(CocoAp({false, true, true, false, true, false}, 6), 0.32541254125412544);
   EXPECT_EQ(CocoAp({true, false, true}, 4), 0.4224422442244225);
@@ -151,7 +149,7 @@ TEST(Bop24ErrorSpec, NamesAndDefaults) {
 class LmoGolden : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(TempDir("lmo_bop24"));
+    dir_ = new TempDir("lmo_bop24");
     const fs::path in = *dir_ / "bop_lmo-test";
     for (const char* sig : {"error=mssd_ntop=0", "error=mspd_ntop=0", "error=ad_ntop=0"}) {
       fs::create_directories(in / sig);
@@ -167,19 +165,18 @@ class LmoGolden : public ::testing::Test {
     o.gt_from_matches = *dir_ / "gt.json";
     o.scores_dir = *dir_ / "out";
     // Error files hold no times and the run's CSV is not public: the golden
-    // value is an input here (RunBop24 computes it from the CSV).
+    // value (scores_bop24.json) is an input here (RunBop24 computes it from the CSV).
     o.average_time_per_image = 0.01361831938266754;
     summary_ = new Bop24Summary(ScoreBop24FromErrors(in, o));
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
     delete dir_;
     delete summary_;
   }
-  static fs::path* dir_;
+  static TempDir* dir_;
   static Bop24Summary* summary_;
 };
-fs::path* LmoGolden::dir_ = nullptr;
+TempDir* LmoGolden::dir_ = nullptr;
 Bop24Summary* LmoGolden::summary_ = nullptr;
 
 TEST_F(LmoGolden, GtListFromMatchesFile) {
@@ -237,6 +234,7 @@ TEST_F(LmoGolden, AdTenMillimetreFile) {
             Golden(kLmoRef / (base + "matches_th=10.000_min-visib=0.100.json")));
   EXPECT_EQ(Bop24ScoresFileText(s),
             Golden(kLmoRef / (base + "scores_th=10.000_min-visib=0.100.json")));
+  // error=ad_ntop=0/scores_th=10.000_min-visib=0.100.json, object 11.
   EXPECT_EQ(s.ap.at(11), 0.41552075805636224);
 }
 
@@ -276,7 +274,7 @@ TEST_F(LmoGolden, ScoresBop24AllKeys) {
   ExpectJsonNear(ParseJsonText(ours, "ours"), ParseJsonText(ref, "ref"), 1e-12, "scores_bop24",
                  &numbers);
   EXPECT_EQ(numbers, 9);
-  // The real numbers.
+  // The real numbers: bop_toolkit's scores_bop24.json (tests/data/lmo_bop24).
   const Json j = summary_->Bop24Json();
   EXPECT_NEAR(j["bop24_mAP_mssd"].get<double>(), 0.5743372893784372, 1e-12);
   EXPECT_NEAR(j["bop24_mAP_mssd_mm"].get<double>(), 0.10883322736732945, 1e-12);
@@ -307,7 +305,10 @@ TEST_F(LmoGolden, NumpyMeansAgreeToAnUlp) {
   Bop24TypeScores mm = *summary_->Find("mssd_mm");
   EXPECT_EQ(mm.map, 0.10883322736732945);  // pandas (the golden file)
   AggregateBop24(&mm, Bop24Means::kNumpy);
-  EXPECT_EQ(mm.map, 0.10883322736732944);  // numpy
+  // numpy: np.mean over the 8 objects of np.mean over the 10 mm thresholds of the APs in
+  // error=mssd_ntop=0/scores_th=<2..20>.json, computed with a Python emulation of numpy's
+  // pairwise sum (bop_protocol.md §5.6).
+  EXPECT_EQ(mm.map, 0.10883322736732944);
 }
 
 // ---------------------------------------------------------------------------
@@ -341,7 +342,8 @@ DatasetData GoldenDev() {
 }
 
 TEST(RunBop24, GroundTruthCsvGivesMapOne) {
-  const fs::path dir = TempDir("bop24_gt");
+  const TempDir tmp("bop24_gt");
+  const fs::path& dir = tmp.path();
   const DatasetData data = GoldenDev();
   std::vector<Estimate> ests = GtEstimates(data);
   // An estimate of an object absent from the image's GT: dropped, never a
@@ -392,11 +394,11 @@ TEST(RunBop24, GroundTruthCsvGivesMapOne) {
   EXPECT_EQ(ReadText(dir / "rescored/scores_bop24.json"), ReadText(rd / "scores_bop24.json"));
   EXPECT_EQ(ReadText(dir / "rescored/error=mspd_ntop=0/matches_th=5.000_min-visib=0.100.json"),
             ReadText(rd / "error=mspd_ntop=0/matches_th=5.000_min-visib=0.100.json"));
-  fs::remove_all(dir);
 }
 
 TEST(RunBop24, CapAppliesBeforeEstIds) {
-  const fs::path dir = TempDir("bop24_cap");
+  const TempDir tmp("bop24_cap");
+  const fs::path& dir = tmp.path();
   const DatasetData data = GoldenDev();
   std::vector<Estimate> ests = GtEstimates(data);
   const fs::path csv = dir / "gt_icmi-test.csv";
@@ -424,11 +426,11 @@ TEST(RunBop24, CapAppliesBeforeEstIds) {
   EXPECT_EQ(records, images);
   EXPECT_EQ(images, 20);
   EXPECT_LT(s.types[0].map, 1.0);
-  fs::remove_all(dir);
 }
 
 TEST(RunBop24, YcbvSliceSmoke) {
-  const fs::path dir = TempDir("bop24_ycbv");
+  const TempDir tmp("bop24_ycbv");
+  const fs::path& dir = tmp.path();
   Bop24Options o;
   o.input.datasets_path = kSlice;
   o.out_dir = dir;
@@ -488,7 +490,8 @@ TEST(RunBop24, YcbvSliceSmoke) {
   EXPECT_EQ(j["bop24_mAP_mssd_mm"].get<double>(), 0.0);
   EXPECT_EQ(j["bop24_mAP_mspd"].get<double>(), 0.7);
   EXPECT_EQ(j["bop24_mAP"].get<double>(), (0.6 + 0.7) / 2);
-  // The mean of the 5 per-image times of the CSV rows.
+  // The mean of the 5 per-image times of the CSV rows (Python: sum(times) / 5 in file order,
+  // numpy's order for n < 8).
   EXPECT_EQ(s.average_time_per_image, 26.218841445922852);
   // Hand check of every AP: with one detection per image and N = 5, the AP
   // is CocoAp of the TP pattern in descending score order.
@@ -511,7 +514,6 @@ TEST(RunBop24, YcbvSliceSmoke) {
       EXPECT_EQ(th.ap.at(1), CocoAp(tp, 5)) << t.spec.Name() << " th " << t.spec.thresholds[k];
     }
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

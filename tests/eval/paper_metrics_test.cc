@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "core/numeric.h"
 #include "dataset/json_io.h"
 #include "eval/scores_stage.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -28,14 +28,9 @@ const fs::path kSlice = kData / "ycbv_slice";
 const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("bopeval_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test_support::TempDir;
 
+// ../shared/specs/bop_protocol.md Appendix B (VOCap, §7.2), hand-checkable.
 TEST(Vocap, AppendixBVectors) {
   const VocapResult a = VocapAuc({0.01, 0.01, 0.05, kInf});
   EXPECT_EQ(a.auc, 0.7000000000000001);  // the tie at 0.01 adds 0.01 * 0.25
@@ -104,6 +99,7 @@ TEST(PaperMetrics, GoldenRecallAtTenthOfDiameterEqualsBopToolkit) {
   EXPECT_EQ(s.all_instances.recall_add, ref["add"].get<double>());
   EXPECT_EQ(s.all_instances.recall_adds, ref["adi"].get<double>());
   EXPECT_EQ(s.all_instances.recall_add_s, ref["ad"].get<double>());
+  // reference/summary.json's recall_at_0.1d: 25, 50 and 44 of the 68 instances.
   EXPECT_EQ(s.all_instances.recall_add, 0.36764705882352944);
   EXPECT_EQ(s.all_instances.recall_adds, 0.7352941176470589);
   EXPECT_EQ(s.all_instances.recall_add_s, 0.6470588235294118);
@@ -159,7 +155,8 @@ fs::path WriteGtCsv(const DatasetData& data, const fs::path& dir) {
 }
 
 TEST(PaperMetrics, GroundTruthCsvGivesOne) {
-  const fs::path dir = TempDir("paper_gt");
+  const TempDir tmp("paper_gt");
+  const fs::path& dir = tmp.path();
   const fs::path csv = WriteGtCsv(GoldenDev(), dir);
   for (AucVariant v : {AucVariant::kVocap, AucVariant::kGdrnpp}) {
     PaperOptions o;
@@ -189,11 +186,11 @@ TEST(PaperMetrics, GroundTruthCsvGivesOne) {
     EXPECT_EQ(j["table"]["rows"].size(), 6u + 2u);  // 6 objects, mean, all
     EXPECT_EQ(j["settings"]["auc"].get<std::string>(), AucVariantName(v));
   }
-  fs::remove_all(dir);
 }
 
 TEST(PaperMetrics, MissingInstCountIsAnInputError) {
-  const fs::path dir = TempDir("paper_bad_targets");
+  const TempDir tmp("paper_bad_targets");
+  const fs::path& dir = tmp.path();
   fs::copy(kSlice, dir / "slice", fs::copy_options::recursive);
   std::ofstream(dir / "slice/ycbv/images_only.json") << R"([{"scene_id": 48, "im_id": 1}])";
   PaperOptions o;
@@ -202,7 +199,6 @@ TEST(PaperMetrics, MissingInstCountIsAnInputError) {
   o.input.overrides.obj_ids = std::vector<int>{1};
   o.quiet = true;
   EXPECT_THROW(RunPaperMetrics(kSliceCsv, o), InputError);
-  fs::remove_all(dir);
 }
 
 // The YCB-V slice (scene 48, images 1, 36, 47, 83, 112, object 1, MegaPose
@@ -210,7 +206,8 @@ TEST(PaperMetrics, MissingInstCountIsAnInputError) {
 class YcbvSlice : public ::testing::TestWithParam<SymConvention> {};
 
 TEST_P(YcbvSlice, EndToEnd) {
-  const fs::path dir = TempDir("paper_ycbv");
+  const TempDir tmp("paper_ycbv");
+  const fs::path& dir = tmp.path();
   PaperOptions o;
   o.input.datasets_path = kSlice;
   o.out_dir = dir;
@@ -260,6 +257,9 @@ TEST_P(YcbvSlice, EndToEnd) {
   }
   area += (0.1 - prev) * 1.0;
   EXPECT_NEAR(r.auc_add, 10 * area, 1e-15);
+  // Our own output, pinned. Independently: ADD of the 5 CSV rows against scene_gt.json on
+  // the slice's mesh (7846 vertices, float32 -> double, sequential sums) in plain Python and
+  // the formula above give 0.7345352164121477, 6e-16 away.
   EXPECT_NEAR(r.auc_add, 0.7345352164121471, 1e-15);
   EXPECT_EQ(r.auc_add, VocapAuc(add_m).auc);
   EXPECT_EQ(r.auc_adds, VocapAuc(adds_m).auc);
@@ -287,7 +287,6 @@ TEST_P(YcbvSlice, EndToEnd) {
   }
   EXPECT_EQ(sg.objects.at(1).auc_add, NumpyMean(rec));
   EXPECT_EQ(sg.objects.at(1).recall_add, r.recall_add);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Conventions, YcbvSlice,

@@ -1,8 +1,13 @@
 // Runner API: detections reader, registry, plugin loading, the csv and command runners and the
 // driver (on the MRC-Net fixture's tiny LM-O dataset).
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <stdexcept>
 
 #include "core/input_error.h"
 #include "dataset/detections.h"
@@ -10,18 +15,22 @@
 #include "model_runner/csv_runner.h"
 #include "model_runner/driver.h"
 #include "model_runner/registry.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
-const fs::path kLmoDetections =
-    "/work/shared/real_data/lmo/detections_bop22_default/"
-    "cosypose_maskrcnn_pbr/challenge2022-524061_lmo-test.json";
+// The BOP'22 default CosyPose detections of LM-O without their RLE masks, gzip-compressed
+// (tests/data/lmo_detections/SOURCES.md).
+const fs::path kLmoDetectionsGz =
+    fs::path(BOPEVAL_TEST_DATA) / "lmo_detections/challenge2022-524061_lmo-test.json.gz";
 
+// Writes `text` to a file `name` in a folder of this process, removed at exit.
 fs::path Temp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("bopeval_runner_test_" + name);
+  static const test_support::TempDir dir("runner_test");
+  const fs::path p = dir / name;
   WriteFileAtomic(p, text);
   return p;
 }
@@ -49,26 +58,41 @@ TEST(Detections, ReadsFixture) {
   EXPECT_EQ(d[1].index, 1);
 }
 
+// The text of a gzip file.
+std::string ReadGz(const fs::path& p) {
+  gzFile f = gzopen(p.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open " + p.string());
+  std::string out;
+  char buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof(buf))) > 0) out.append(buf, n);
+  gzclose(f);
+  return out;
+}
+
 TEST(Detections, ReadsRealLmoFile) {
-  if (!fs::exists(kLmoDetections)) GTEST_SKIP() << "no shared LM-O detections";
-  const auto d = LoadDetections(kLmoDetections);
-  ASSERT_GT(d.size(), 100u);
+  const test_support::TempDir tmp("lmo_detections");
+  const fs::path file = tmp / "challenge2022-524061_lmo-test.json";
+  WriteFileAtomic(file, ReadGz(kLmoDetectionsGz));
+  const auto d = LoadDetections(file);
+  ASSERT_EQ(d.size(), 4572u);
   EXPECT_EQ(d[0].scene_id, 2);
   EXPECT_EQ(d[0].im_id, 217);
   EXPECT_EQ(d[0].obj_id, 12);
-  EXPECT_NEAR(d[0].bbox[0], 180.11715698242188, 1e-12);
-  // CosyPose's LM-O detector reports all 15 LM objects.
+  EXPECT_EQ(d[0].bbox[0], 180.11715698242188);  // record 0's bbox x in the file, parsed exactly
+  // CosyPose's LM-O detector reports all 15 LM objects: record 1 is object 2.
   const InputError e = ExpectInputError([&] {
-    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, kLmoDetections.string());
+    CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, file.string());
   });
   EXPECT_EQ(e.field(), "[1].category_id");
   RunOptions o;
   o.datasets_path = kFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kLmoDetections;
+  o.detections = file;
   o.skip_other_objects = true;
   int skipped = 0;
   const RunnerConfig c = MakeRunnerConfig(o, &skipped);
+  // Counted in the file with Python (SOURCES.md): 1751 of the other LM objects, 2821 of LM-O's.
   EXPECT_EQ(skipped, 1751);
   EXPECT_EQ(c.detections.size(), 2821u);
   EXPECT_EQ(c.detections[0].index, 0);  // positions in the file are kept
@@ -221,7 +245,8 @@ TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
   o.options["command"] =
       "printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 1,1 2 3,0.1\\n' "
       "> {out}";
-  o.options["out"] = (fs::temp_directory_path() / "bopeval_cmd_out.csv").string();
+  const test_support::TempDir out_dir("cmd_out");
+  o.options["out"] = (out_dir / "cmd_out.csv").string();
   CommandRunner r3;
   e = ExpectInputError([&] { RunPoseRunner(&r3, o); });
   EXPECT_EQ(e.file(), o.options["out"]);
@@ -247,12 +272,20 @@ TEST(Driver, MrcNetEndToEnd) {
   const RunSummary s = RunPoseRunner(runner.get(), o);
   ASSERT_EQ(s.estimates.size(), 2u);
   const Json expected = LoadJsonFile(kFixture / "expected.json");
+  double max_dt = 0.0, max_dR = 0.0;
   for (const Json& c : expected["cases"]) {
     if (!c["tta"].get<bool>()) continue;
     const Estimate& e = s.estimates[c["det_index"].get<int>()];
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 1e-4);
+    for (int i = 0; i < 3; ++i) {
+      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 3.5e-6);  // measured max 1.87e-6 mm
+    }
+    for (int i = 0; i < 9; ++i) {
+      max_dR = std::max(max_dR, std::abs(e.R(i / 3, i % 3) - c["R"][i].get<double>()));
+      EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 9e-6);  // measured max 4.76e-6
+    }
   }
+  std::printf("driver vs PyTorch: max |dt| %.3g mm, max |dR| %.3g\n", max_dt, max_dR);
   EXPECT_GT(s.estimates[0].time, 0.0);
   EXPECT_EQ(s.estimates[0].time, s.estimates[1].time);  // one per-image time
   EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);

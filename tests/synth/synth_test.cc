@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -35,6 +34,7 @@
 #include "symmetry/symmetry.h"
 #include "synth/procedural_mesh.h"
 #include "synth/synth_random.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -44,22 +44,11 @@ using Points = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 constexpr double kPi = std::numbers::pi;
 
 // Per-process temporary root (ctest runs every test in its own process, possibly in
-// parallel), removed after the tests.
-fs::path TempRoot() {
-  static const fs::path root =
-      fs::temp_directory_path() / ("bopeval_synth_test_" + std::to_string(::getpid()));
-  return root;
+// parallel), removed at exit.
+const fs::path& TempRoot() {
+  static const test_support::TempDir root("synth_test");
+  return root.path();
 }
-
-class RemoveTempRoot : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(TempRoot(), ec);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const kRemoveTempRoot =
-    ::testing::AddGlobalTestEnvironment(new RemoveTempRoot);
 
 fs::path TempDir(const std::string& name) {
   const fs::path p = TempRoot() / name;
@@ -173,10 +162,15 @@ fs::path SceneDir(const SynthFixture& f, int scene_id) {
 // Random numbers
 
 TEST(SynthRng, FixedFormulasGiveKnownValues) {
-  // mt19937_64 is specified by the standard: its 10000th output for the default seed.
-  std::mt19937_64 g;
-  g.discard(9999);
-  EXPECT_EQ(g(), 9981545732273789042ull);
+  // SynthRng is mt19937_64 seeded with its seed as is, so datasets are the same on every
+  // platform: the standard ([rand.predef]) fixes the 10000th output for the default seed 5489
+  // to 9981545732273789042. Uniform() keeps the top 53 bits of the next output.
+  SynthRng g(5489);
+  for (int i = 0; i < 9999; ++i) g.Bits();
+  EXPECT_EQ(g.Bits(), 9981545732273789042ull);
+  SynthRng h(5489);
+  for (int i = 0; i < 9999; ++i) h.Bits();
+  EXPECT_EQ(h.Uniform(), static_cast<double>(9981545732273789042ull >> 11) * 0x1.0p-53);
   SynthRng a(7), b(7);
   for (int i = 0; i < 1000; ++i) {
     const double u = a.Uniform();
