@@ -34,8 +34,8 @@ std::string SceneGtJsonText(const SceneGt& gt) {
       Json e = Json::object();
       Json R = Json::array(), t = Json::array();
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R.push_back(g.cam_R_m2c(r, c));
-      for (int r = 0; r < 3; ++r) t.push_back(g.cam_t_m2c[r]);
+        for (int c = 0; c < 3; ++c) R.push_back(g.cam_from_model.R(r, c));
+      for (int r = 0; r < 3; ++r) t.push_back(g.cam_from_model.t[r]);
       e["cam_R_m2c"] = R;
       e["cam_t_m2c"] = t;
       e["obj_id"] = g.obj_id;

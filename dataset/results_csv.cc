@@ -106,11 +106,12 @@ std::vector<Estimate> ParseResultsCsv(const std::string& text, const std::string
     e.obj_id = ParseInt(f[2], file, line_no, "obj_id");
     e.score = ParseDouble(f[3], file, line_no, "score");
     const Eigen::Matrix<double, 9, 1> r = ParseVector<9>(f[4], file, line_no, "R");
-    e.R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
-    e.t = ParseVector<3>(f[5], file, line_no, "t");
+    Eigen::Matrix3d& R = e.cam_from_model.R;
+    R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+    e.cam_from_model.t = ParseVector<3>(f[5], file, line_no, "t");
     e.time = ParseDouble(f[6], file, line_no, "time");
-    const double orth = (e.R.transpose() * e.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    const double det = e.R.determinant();
+    const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    const double det = R.determinant();
     if (orth > opt.rotation_tolerance || std::abs(det - 1.0) > opt.rotation_tolerance) {
       throw InputError(file, line_no, "R",
                        fmt::format("not a rotation matrix: max|R^T R - I| = {:.3g}, det = {:.6g} "
@@ -132,11 +133,11 @@ std::string ResultsCsvText(const std::vector<Estimate>& ests) {
     std::string r, t;
     for (int i = 0; i < 9; ++i) {
       if (i) r.push_back(' ');
-      r.append(PyFloatRepr(e.R(i / 3, i % 3)));
+      r.append(PyFloatRepr(e.cam_from_model.R(i / 3, i % 3)));
     }
     for (int i = 0; i < 3; ++i) {
       if (i) t.push_back(' ');
-      t.append(PyFloatRepr(e.t[i]));
+      t.append(PyFloatRepr(e.cam_from_model.t[i]));
     }
     out.append(fmt::format("{},{},{},{},{},{},{}\n", e.scene_id, e.im_id, e.obj_id,
                            PyFloatRepr(e.score), r, t, PyFloatRepr(e.time)));

@@ -1,10 +1,11 @@
 // The BOP'19 results CSV: scene_id,im_id,obj_id,score,R,t,time.
 #pragma once
 
-#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "core/pose.h"
 
 namespace bopeval {
 
@@ -13,10 +14,9 @@ struct Estimate {
   int im_id = 0;
   int obj_id = 0;
   double score = 0.0;
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_R_m2c, row-major in the file
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // cam_t_m2c, mm
-  double time = -1.0;                               // s for the whole image; < 0 = unknown
-  int line = 0;                                     // 1-based line in the file
+  Pose cam_from_model;  // the R (row-major) and t (mm) fields
+  double time = -1.0;   // s for the whole image; < 0 = unknown
+  int line = 0;         // 1-based line in the file
 };
 
 struct CsvOptions {

@@ -77,8 +77,10 @@ SceneGt LoadSceneGt(const std::filesystem::path& path) {
       const Json& e = (*it)[g];
       GtInstance gt;
       gt.obj_id = JsonInt(JsonMember(e, "obj_id", file, ctx), file, ctx + ".obj_id");
-      gt.cam_R_m2c = ReadMat3(JsonMember(e, "cam_R_m2c", file, ctx), file, ctx + ".cam_R_m2c");
-      gt.cam_t_m2c = ReadVec<3>(JsonMember(e, "cam_t_m2c", file, ctx), file, ctx + ".cam_t_m2c");
+      gt.cam_from_model.R =
+          ReadMat3(JsonMember(e, "cam_R_m2c", file, ctx), file, ctx + ".cam_R_m2c");
+      gt.cam_from_model.t =
+          ReadVec<3>(JsonMember(e, "cam_t_m2c", file, ctx), file, ctx + ".cam_t_m2c");
       insts.push_back(gt);
     }
     out[im_id] = std::move(insts);

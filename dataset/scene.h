@@ -8,6 +8,8 @@
 #include <map>
 #include <vector>
 
+#include "core/pose.h"
+
 namespace bopeval {
 
 struct CameraInfo {
@@ -17,8 +19,7 @@ struct CameraInfo {
 
 struct GtInstance {
   int obj_id = 0;
-  Eigen::Matrix3d cam_R_m2c = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d cam_t_m2c = Eigen::Vector3d::Zero();  // mm
+  Pose cam_from_model;  // cam_R_m2c, cam_t_m2c (mm)
 };
 
 struct GtInfo {

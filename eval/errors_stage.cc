@@ -108,8 +108,8 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
     const SceneData& sd = data.scenes.at(scene_id);
     const GtInstance& gt = sd.gt.at(im_id)[gt_id];
     gt_renders[i] =
-        RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_R_m2c, gt.cam_t_m2c, sd.camera.at(im_id).K,
-                       data.params.im_width, data.params.im_height);
+        RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_from_model.R, gt.cam_from_model.t,
+                       sd.camera.at(im_id).K, data.params.im_width, data.params.im_height);
   });
 
   // ADI: one k-d tree per object, in model coordinates.
@@ -143,8 +143,10 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
       GtError ge;
       ge.gt_id = gt_id;
       ge.visib_fract = im_info[gt_id].visib_fract;
-      const Eigen::Matrix3d& R_g = gt.cam_R_m2c;
-      const Eigen::Vector3d& t_g = gt.cam_t_m2c;
+      const Pose& cam_from_model_est = est.cam_from_model;
+      const Pose& cam_from_model_gt = gt.cam_from_model;
+      const Eigen::Vector3d& t_e = cam_from_model_est.t;
+      const Eigen::Vector3d& t_g = cam_from_model_gt.t;
       const double inf = std::numeric_limits<double>::infinity();
       auto pts = [&]() -> const Points3& { return data.models.at(j.obj_id).vertices; };
       switch (type) {
@@ -152,18 +154,20 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
           const DepthImage& depth = depths[depth_index.at({j.scene_id, j.im_id})];
           const DepthPatch& gt_render =
               gt_renders[gt_render_index.at(std::make_tuple(j.scene_id, j.im_id, gt_id))];
-          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, est.R, est.t, t_g,
-                                       gt_render, cam.K, depth, vsd_delta, opt.vsd_taus,
+          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, cam_from_model_est.R,
+                                       t_e, t_g, gt_render, cam.K, depth, vsd_delta, opt.vsd_taus,
                                        opt.vsd_normalized_by_diameter);
           break;
         }
         case ErrorType::kMssd:
-          ge.values = {CentersFarApart(est.t, t_g, info.diameter)
+          ge.values = {CentersFarApart(t_e, t_g, info.diameter)
                            ? inf
-                           : Mssd(est.R, est.t, R_g, t_g, pts(), data.symmetries.at(j.obj_id))};
+                           : Mssd(cam_from_model_est, cam_from_model_gt, pts(),
+                                  data.symmetries.at(j.obj_id))};
           break;
         case ErrorType::kMspd:
-          ge.values = {Mspd(est.R, est.t, R_g, t_g, cam.K, pts(), data.symmetries.at(j.obj_id))};
+          ge.values = {Mspd(cam_from_model_est, cam_from_model_gt, cam.K, pts(),
+                            data.symmetries.at(j.obj_id))};
           break;
         case ErrorType::kAd:
         case ErrorType::kAdd:
@@ -173,22 +177,23 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
             const auto& s = data.params.symmetric_obj_ids;
             sym = std::find(s.begin(), s.end(), j.obj_id) != s.end();
           }
-          if (CentersFarApart(est.t, t_g, info.diameter)) {
+          if (CentersFarApart(t_e, t_g, info.diameter)) {
             ge.values = {inf};
           } else {
-            ge.values = {sym ? Adi(est.R, est.t, R_g, t_g, pts(), *nn_index.at(j.obj_id))
-                             : Add(est.R, est.t, R_g, t_g, pts())};
+            ge.values = {
+                sym ? Adi(cam_from_model_est, cam_from_model_gt, pts(), *nn_index.at(j.obj_id))
+                    : Add(cam_from_model_est, cam_from_model_gt, pts())};
           }
           break;
         }
         case ErrorType::kRe:
-          ge.values = {Re(est.R, R_g)};
+          ge.values = {Re(cam_from_model_est, cam_from_model_gt)};
           break;
         case ErrorType::kTe:
-          ge.values = {Te(est.t, t_g)};
+          ge.values = {Te(cam_from_model_est, cam_from_model_gt)};
           break;
         case ErrorType::kProj:
-          ge.values = {Proj(est.R, est.t, R_g, t_g, cam.K, pts())};
+          ge.values = {Proj(cam_from_model_est, cam_from_model_gt, cam.K, pts())};
           break;
       }
       r.errors.push_back(std::move(ge));

@@ -38,7 +38,7 @@ struct DatasetData {
   std::filesystem::path datasets_path;
   std::map<int, ModelInfo> models_info;
   std::map<int, ObjectModel> models;
-  std::map<int, std::vector<SymTransform>> symmetries;
+  std::map<int, std::vector<Pose>> symmetries;  // model_from_model_sym per object
   std::vector<SceneTargets> targets;
   std::map<int, SceneData> scenes;  // every target scene
 

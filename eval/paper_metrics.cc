@@ -69,9 +69,9 @@ std::vector<EstErrors> ComputeRawErrors(const DatasetData& data, const ResultsDa
       PairErrors p;
       p.gt_id = gt_id;
       p.visib_fract = im_info[gt_id].visib_fract;
-      p.add = Add(est.R, est.t, gt.cam_R_m2c, gt.cam_t_m2c, pts);
-      p.adi = Adi(est.R, est.t, gt.cam_R_m2c, gt.cam_t_m2c, pts);
-      p.far = CentersFarApart(est.t, gt.cam_t_m2c, diameter);
+      p.add = Add(est.cam_from_model, gt.cam_from_model, pts);
+      p.adi = Adi(est.cam_from_model, gt.cam_from_model, pts);
+      p.far = CentersFarApart(est.cam_from_model.t, gt.cam_from_model.t, diameter);
       e.pairs.push_back(p);
     }
     out[ji] = std::move(e);

@@ -10,17 +10,12 @@
 
 namespace bopeval {
 
-Points3 TransformPoints(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Points3& pts) {
-  return (R * pts).colwise() + t;
-}
-
 Eigen::Matrix<double, 2, Eigen::Dynamic> ProjectPoints(const Eigen::Matrix3d& K,
-                                                       const Eigen::Matrix3d& R,
-                                                       const Eigen::Vector3d& t,
+                                                       const Pose& cam_from_model,
                                                        const Points3& pts) {
   Eigen::Matrix<double, 3, 4> P;
-  P.leftCols<3>() = K * R;
-  P.col(3) = K * t;
+  P.leftCols<3>() = K * cam_from_model.R;
+  P.col(3) = K * cam_from_model.t;
   Eigen::Matrix<double, 2, Eigen::Dynamic> out(2, pts.cols());
   for (Eigen::Index i = 0; i < pts.cols(); ++i) {
     const Eigen::Vector3d h = P.leftCols<3>() * pts.col(i) + P.col(3);
@@ -30,17 +25,18 @@ Eigen::Matrix<double, 2, Eigen::Dynamic> ProjectPoints(const Eigen::Matrix3d& K,
   return out;
 }
 
-double Mssd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-            const Eigen::Vector3d& t_g, const Points3& pts, const std::vector<SymTransform>& syms) {
-  const Points3 pts_est = TransformPoints(R_e, t_e, pts);
+double Mssd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts,
+            const std::vector<Pose>& model_from_model_syms) {
+  const Points3 pts_est = cam_from_model_est * pts;
   // min over symmetries of max over vertices; a symmetry whose running max
   // already exceeds the best min cannot win, so it stops early (same result).
   double best_sq = std::numeric_limits<double>::infinity();
-  for (const SymTransform& s : syms) {
-    const SymTransform g = ApplySymmetry(R_g, t_g, s);
+  for (const Pose& model_from_model_sym : model_from_model_syms) {
+    const Pose cam_from_model_sym = ApplySymmetry(cam_from_model_gt, model_from_model_sym);
     double max_sq = 0.0;
     for (Eigen::Index i = 0; i < pts.cols(); ++i) {
-      const Eigen::Vector3d d = pts_est.col(i) - (g.R * pts.col(i) + g.t);
+      const Eigen::Vector3d d =
+          pts_est.col(i) - (cam_from_model_sym.R * pts.col(i) + cam_from_model_sym.t);
       max_sq = std::max(max_sq, d.squaredNorm());
       if (max_sq > best_sq) break;
     }
@@ -49,18 +45,17 @@ double Mssd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen:
   return std::sqrt(best_sq);
 }
 
-double Mspd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-            const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, const Points3& pts,
-            const std::vector<SymTransform>& syms) {
-  const auto proj_est = ProjectPoints(K, R_e, t_e, pts);
+double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
+            const Points3& pts, const std::vector<Pose>& model_from_model_syms) {
+  const auto proj_est = ProjectPoints(K, cam_from_model_est, pts);
   // Python's min() over the per-symmetry maxima: NaN wins only when it is
   // the first value (the identity), later NaNs never compare smaller.
   double best_sq = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < syms.size(); ++k) {
-    const SymTransform g = ApplySymmetry(R_g, t_g, syms[k]);
+  for (size_t k = 0; k < model_from_model_syms.size(); ++k) {
+    const Pose cam_from_model_sym = ApplySymmetry(cam_from_model_gt, model_from_model_syms[k]);
     Eigen::Matrix<double, 3, 4> P;
-    P.leftCols<3>() = K * g.R;
-    P.col(3) = K * g.t;
+    P.leftCols<3>() = K * cam_from_model_sym.R;
+    P.col(3) = K * cam_from_model_sym.t;
     double max_sq = 0.0;
     for (Eigen::Index i = 0; i < pts.cols(); ++i) {
       const Eigen::Vector3d h = P.leftCols<3>() * pts.col(i) + P.col(3);
@@ -84,10 +79,9 @@ double Mspd(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen:
   return std::sqrt(best_sq);
 }
 
-double Add(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-           const Eigen::Vector3d& t_g, const Points3& pts) {
-  const Points3 pe = TransformPoints(R_e, t_e, pts);
-  const Points3 pg = TransformPoints(R_g, t_g, pts);
+double Add(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts) {
+  const Points3 pe = cam_from_model_est * pts;
+  const Points3 pg = cam_from_model_gt * pts;
   std::vector<double> d(pts.cols());
   for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
   return NumpyMean(d);
@@ -109,10 +103,9 @@ struct PointCloudAdaptor {
 
 }  // namespace
 
-double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-           const Eigen::Vector3d& t_g, const Points3& pts) {
-  const Points3 pe = TransformPoints(R_e, t_e, pts);
-  const Points3 pg = TransformPoints(R_g, t_g, pts);
+double Adi(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts) {
+  const Points3 pe = cam_from_model_est * pts;
+  const Points3 pg = cam_from_model_gt * pts;
   PointCloudAdaptor adaptor{pe};
   using Tree =
       nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloudAdaptor>,
@@ -133,32 +126,35 @@ double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::
   return NumpyMean(d);
 }
 
-double Adi(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-           const Eigen::Vector3d& t_g, const Points3& pts, const ModelNnIndex& index) {
+double Adi(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts,
+           const ModelNnIndex& index) {
+  const Eigen::Matrix3d& R_e = cam_from_model_est.R;
   const double orth = (R_e.transpose() * R_e - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(orth <= 1e-9)) return Adi(R_e, t_e, R_g, t_g, pts);
-  const Points3 pe = TransformPoints(R_e, t_e, pts);
-  const Points3 pg = TransformPoints(R_g, t_g, pts);
+  if (!(orth <= 1e-9)) return Adi(cam_from_model_est, cam_from_model_gt, pts);
+  const Points3 pe = cam_from_model_est * pts;
+  const Points3 pg = cam_from_model_gt * pts;
   const Eigen::Matrix3d Rt = R_e.transpose();
   std::vector<double> d(pts.cols());
   for (Eigen::Index i = 0; i < pg.cols(); ++i) {
-    const Eigen::Index nn = index.Nearest(Rt * (pg.col(i) - t_e));
+    const Eigen::Index nn = index.Nearest(Rt * (pg.col(i) - cam_from_model_est.t));
     d[i] = (pg.col(i) - pe.col(nn)).norm();
   }
   return NumpyMean(d);
 }
 
-double Re(const Eigen::Matrix3d& R_e, const Eigen::Matrix3d& R_g) {
-  const double c = 0.5 * ((R_e * R_g.inverse()).trace() - 1.0);
+double Re(const Pose& cam_from_model_est, const Pose& cam_from_model_gt) {
+  const double c = 0.5 * ((cam_from_model_est.R * cam_from_model_gt.R.inverse()).trace() - 1.0);
   return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
 }
 
-double Te(const Eigen::Vector3d& t_e, const Eigen::Vector3d& t_g) { return (t_g - t_e).norm(); }
+double Te(const Pose& cam_from_model_est, const Pose& cam_from_model_gt) {
+  return (cam_from_model_gt.t - cam_from_model_est.t).norm();
+}
 
-double Proj(const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-            const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, const Points3& pts) {
-  const auto pe = ProjectPoints(K, R_e, t_e, pts);
-  const auto pg = ProjectPoints(K, R_g, t_g, pts);
+double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
+            const Points3& pts) {
+  const auto pe = ProjectPoints(K, cam_from_model_est, pts);
+  const auto pg = ProjectPoints(K, cam_from_model_gt, pts);
   std::vector<double> d(pts.cols());
   for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
   return NumpyMean(d);

@@ -4,17 +4,16 @@
 
 namespace bopeval {
 
-std::vector<SymTransform> SymmetryTransformations(const ModelInfo& info,
-                                                  const SymmetryOptions& opt) {
-  std::vector<SymTransform> discrete;
+std::vector<Pose> SymmetryTransformations(const ModelInfo& info, const SymmetryOptions& opt) {
+  std::vector<Pose> discrete;
   discrete.push_back({});
   for (const Eigen::Matrix4d& T : info.symmetries_discrete) {
-    SymTransform s;
+    Pose s;
     s.R = T.block<3, 3>(0, 0);
     s.t = T.block<3, 1>(0, 3);
     discrete.push_back(s);
   }
-  std::vector<SymTransform> continuous;
+  std::vector<Pose> continuous;
   if (!info.symmetries_continuous.empty()) {
     const int n = static_cast<int>(std::ceil(M_PI / opt.max_sym_disc_step));
     const double step = 2.0 * M_PI / n;
@@ -31,7 +30,7 @@ std::vector<SymTransform> SymmetryTransformations(const ModelInfo& info,
         Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * c;
         R += (1.0 - c) * (a * a.transpose());
         R += s * cross;
-        SymTransform t;
+        Pose t;
         t.R = R;
         t.t = cs.offset - R * cs.offset;
         continuous.push_back(t);
@@ -39,12 +38,10 @@ std::vector<SymTransform> SymmetryTransformations(const ModelInfo& info,
     }
   }
   if (continuous.empty()) return discrete;
-  std::vector<SymTransform> out;
+  std::vector<Pose> out;
   out.reserve(discrete.size() * continuous.size());
-  for (const SymTransform& d : discrete) {
-    for (const SymTransform& c : continuous) {
-      out.push_back({c.R * d.R, c.R * d.t + c.t});
-    }
+  for (const Pose& d : discrete) {
+    for (const Pose& c : continuous) out.push_back(c * d);  // c.R * d.R, c.R * d.t + c.t
   }
   return out;
 }

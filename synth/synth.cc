@@ -164,8 +164,7 @@ std::vector<Placed> PlaceInstances(const SynthOptions& opt, const SceneSetup& sc
     if (!ok) continue;
     Placed p;
     p.gt.obj_id = obj.obj_id;
-    p.gt.cam_R_m2c = R;
-    p.gt.cam_t_m2c = c - R * obj.centre;
+    p.gt.cam_from_model = {R, c - R * obj.centre};
     p.centre = c;
     p.radius = obj.radius;
     placed.push_back(p);
@@ -221,7 +220,8 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
   renders.reserve(placed.size());
   for (size_t k = 0; k < placed.size(); ++k) {
     const GtInstance& g = placed[k].gt;
-    renders.push_back(ctx.renderer.Render(g.obj_id, g.cam_R_m2c, g.cam_t_m2c, camera, ro));
+    renders.push_back(
+        ctx.renderer.Render(g.obj_id, g.cam_from_model.R, g.cam_from_model.t, camera, ro));
     const RenderResult& r = renders.back();
     const PixelBox& b = r.hit_box;
     for (int y = b.y0; y < b.y1; ++y) {

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "core/input_error.h"
+#include "core/pose.h"
 #include "dataset/bop_writers.h"
 #include "dataset/detections.h"
 #include "dataset/image.h"
@@ -91,28 +92,25 @@ Eigen::Matrix3d RandomTurn(SynthRng& rng, double deg) {
   return Eigen::AngleAxisd(deg * kPi / 180.0, rng.UnitVector()).toRotationMatrix();
 }
 
-// model_from_model_sym x -> R x + t of a random non-trivial symmetry of the object.
-void RandomSymmetry(const ModelInfo& info, SynthRng& rng, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+// A random non-trivial symmetry of the object: model_from_model_sym.
+Pose RandomSymmetry(const ModelInfo& info, SynthRng& rng) {
   const int n_disc = static_cast<int>(info.symmetries_discrete.size());
-  Eigen::Matrix3d Rd = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d td = Eigen::Vector3d::Zero();
+  Pose model_from_model_sym;
   const bool has_cont = !info.symmetries_continuous.empty();
   // With a continuous symmetry, the discrete part may be the identity; without, it may not.
   const int d = has_cont ? rng.UniformInt(0, n_disc) : rng.UniformInt(1, std::max(1, n_disc));
   if (d > 0 && d <= n_disc) {
-    Rd = info.symmetries_discrete[d - 1].topLeftCorner<3, 3>();
-    td = info.symmetries_discrete[d - 1].topRightCorner<3, 1>();
+    model_from_model_sym.R = info.symmetries_discrete[d - 1].topLeftCorner<3, 3>();
+    model_from_model_sym.t = info.symmetries_discrete[d - 1].topRightCorner<3, 1>();
   }
-  *R = Rd;
-  *t = td;
   for (const ContinuousSymmetry& cs : info.symmetries_continuous) {
     const double angle = d == 0 ? rng.Uniform(0.3, 2.0 * kPi - 0.3) : rng.Uniform(0.0, 2.0 * kPi);
     const Eigen::Matrix3d Rc = Eigen::AngleAxisd(angle, cs.axis.normalized()).toRotationMatrix();
-    const Eigen::Vector3d tc = cs.offset - Rc * cs.offset;
+    const Pose continuous{Rc, cs.offset - Rc * cs.offset};
     // bop_toolkit's composition order: continuous after discrete.
-    *t = Rc * *t + tc;
-    *R = Rc * *R;
+    model_from_model_sym = continuous * model_from_model_sym;
   }
+  return model_from_model_sym;
 }
 
 struct Row {
@@ -180,15 +178,13 @@ class PredictionMaker {
     return it->second;
   }
 
-  void Emit(int obj_id, double score, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-            Json label) {
+  void Emit(int obj_id, double score, const Pose& cam_from_model, Json label) {
     Row r;
     r.est.scene_id = im_->scene_id;
     r.est.im_id = im_->im_id;
     r.est.obj_id = obj_id;
     r.est.score = Round6(score);
-    r.est.R = R;
-    r.est.t = t;
+    r.est.cam_from_model = cam_from_model;
     r.est.time = time_;
     label["scene_id"] = im_->scene_id;
     label["im_id"] = im_->im_id;
@@ -206,13 +202,14 @@ class PredictionMaker {
     const Eigen::Vector3d centre_m = info.min + 0.5 * info.size;
     const bool symmetric = !info.symmetries_discrete.empty() || !info.symmetries_continuous.empty();
     std::string kind = "noisy_gt";
-    Eigen::Matrix3d R = g.cam_R_m2c;
-    Eigen::Vector3d t = g.cam_t_m2c;
+    Pose cam_from_model = g.cam_from_model;
+    Eigen::Matrix3d& R = cam_from_model.R;
+    Eigen::Vector3d& t = cam_from_model.t;
     const SynthNoiseLevel& noise = opt_.noise_levels[level];
     double rot_sigma = noise.rot_deg, trans_sigma = noise.trans_mm;
     if (allow_kinds && rng.Bernoulli(opt_.gross_prob)) {
       const int which = rng.UniformInt(0, 2);
-      const Eigen::Vector3d c = R * centre_m + t;  // object centre in the camera
+      const Eigen::Vector3d c = cam_from_model * centre_m;  // object centre in the camera
       if (which == 0) {
         kind = "gross_random_rotation";
         R = rng.Rotation();
@@ -230,17 +227,13 @@ class PredictionMaker {
       score = rng.Uniform(0.3, 0.9);
     } else if (allow_kinds && symmetric && rng.Bernoulli(opt_.symmetric_prob)) {
       kind = "symmetric_equivalent";
-      Eigen::Matrix3d Rs;
-      Eigen::Vector3d ts;
-      RandomSymmetry(info, rng, &Rs, &ts);
-      t = R * ts + t;
-      R = R * Rs;
+      cam_from_model = cam_from_model * RandomSymmetry(info, rng);
     }
     // Noise: a turn about the object centre and a shift of it.
     const double angle = std::abs(rng.Normal()) * rot_sigma;
     const Eigen::Matrix3d Rn = RandomTurn(rng, angle);
     const Eigen::Vector3d shift = rng.UnitVector() * (std::abs(rng.Normal()) * trans_sigma);
-    const Eigen::Vector3d c = R * centre_m + t;
+    const Eigen::Vector3d c = cam_from_model * centre_m;
     R = Rn * R;
     t = c + shift - R * centre_m;
     Json label = Json::object();
@@ -250,7 +243,7 @@ class PredictionMaker {
     label["noise_deg"] = angle;
     label["noise_mm"] = shift.norm();
     label["nth_estimate_of_gt"] = nth;
-    Emit(g.obj_id, score, R, t, std::move(label));
+    Emit(g.obj_id, score, cam_from_model, std::move(label));
   }
 
   // A pose of obj_id somewhere in the view, unrelated to any GT instance.
@@ -266,7 +259,7 @@ class PredictionMaker {
     const double score = rng.Uniform(0.2, 0.85);
     Json label = Json::object();
     label["kind"] = kind;
-    Emit(obj_id, score, R, c - R * centre_m, std::move(label));
+    Emit(obj_id, score, {R, c - R * centre_m}, std::move(label));
   }
 
   const SynthPredictionOptions& opt_;

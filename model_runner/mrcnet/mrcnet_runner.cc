@@ -247,8 +247,8 @@ ImageResult MrcNetRunner::Run(const ImageRequest& request) {
     e.im_id = request.im_id;
     e.obj_id = d.obj_id;
     e.score = d.score;
-    e.R = r.R;
-    e.t = r.t;
+    e.cam_from_model.R = r.R;
+    e.cam_from_model.t = r.t;
     out.estimates.push_back(e);
     time += r.total_s;
   }

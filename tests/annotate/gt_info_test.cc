@@ -130,7 +130,7 @@ TEST(GtInfo, TruncatedPlateCountsHiddenPartAsInvisible) {
   // Plate at Z = 550: u in [319.5 + 560 * 280/550, 319.5 + 560 * 380/550] = [604.59, 706.41],
   // v in 239.5 -+ 50.91 = [188.59, 290.41]. Sampling at c + 0.5: columns 605..705, rows
   // 189..289 (101 x 101), of which columns 605..639 (35) are in the image.
-  gt.cam_t_m2c = Eigen::Vector3d(330, 0, 600);
+  gt.cam_from_model.t = Eigen::Vector3d(330, 0, 600);
   const GtInstanceInfo info = CalcGtInstanceInfo(ren, gt, K, depth);
   EXPECT_EQ(info.info.px_count_all, 101 * 101);
   EXPECT_EQ(info.info.px_count_visib, 35 * 101);

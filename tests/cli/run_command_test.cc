@@ -45,7 +45,7 @@ TEST(RunCommand, MrcNetWritesBopCsv) {
     if (c["tta"].get<bool>()) continue;
     const Estimate& e = ests[c["det_index"].get<int>()];
     // The CSV holds shortest round-trip doubles: same tolerances as the runner test.
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(), 1e-3);
   }
 }
 

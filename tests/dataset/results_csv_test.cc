@@ -28,15 +28,15 @@ TEST(ResultsCsv, ParsesRowsAndSkipsHeaderOnLineOne) {
   EXPECT_EQ(ests[0].scene_id, 1);
   EXPECT_EQ(ests[0].obj_id, 5);
   EXPECT_DOUBLE_EQ(ests[0].score, 0.5);
-  EXPECT_DOUBLE_EQ(ests[0].t.z(), 700.0);
+  EXPECT_DOUBLE_EQ(ests[0].cam_from_model.t.z(), 700.0);
   EXPECT_EQ(ests[0].line, 2);
   EXPECT_EQ(ests[1].line, 3);
 }
 
 TEST(ResultsCsv, RowMajorRotation) {
   const auto ests = ParseResultsCsv("1,0,5,0.5,0 -1 0 1 0 0 0 0 1,0 0 700,1\n", "r.csv");
-  EXPECT_DOUBLE_EQ(ests[0].R(0, 1), -1.0);
-  EXPECT_DOUBLE_EQ(ests[0].R(1, 0), 1.0);
+  EXPECT_DOUBLE_EQ(ests[0].cam_from_model.R(0, 1), -1.0);
+  EXPECT_DOUBLE_EQ(ests[0].cam_from_model.R(1, 0), 1.0);
 }
 
 TEST(ResultsCsv, WrongColumnCount) {
@@ -104,8 +104,8 @@ TEST(ResultsCsv, RoundTrip) {
   const auto ests = ParseResultsCsv(std::string(kRow) + "\n", "r.csv");
   const auto again = ParseResultsCsv(ResultsCsvText(ests), "r.csv");
   ASSERT_EQ(again.size(), 1u);
-  EXPECT_EQ(again[0].t, ests[0].t);
-  EXPECT_EQ(again[0].R, ests[0].R);
+  EXPECT_EQ(again[0].cam_from_model.t, ests[0].cam_from_model.t);
+  EXPECT_EQ(again[0].cam_from_model.R, ests[0].cam_from_model.R);
 }
 
 }  // namespace

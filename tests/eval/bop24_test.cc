@@ -325,8 +325,7 @@ std::vector<Estimate> GtEstimates(const DatasetData& data) {
         e.im_id = it.im_id;
         e.obj_id = g.obj_id;
         e.score = 1.0;
-        e.R = g.cam_R_m2c;
-        e.t = g.cam_t_m2c;
+        e.cam_from_model = g.cam_from_model;
         e.time = 0.25 + 0.01 * it.im_id;
         out.push_back(e);
       }

@@ -216,8 +216,7 @@ TEST(GoldenScores, GroundTruthAsEstimatesScoresOne) {
         // Higher visibility first, so the top inst_count rows of each target
         // are the valid (most visible) instances.
         e.score = data.scenes.at(st.scene_id).gt_info.at(it.im_id)[&g - gts.data()].visib_fract;
-        e.R = g.cam_R_m2c;
-        e.t = g.cam_t_m2c;
+        e.cam_from_model = g.cam_from_model;
         e.time = 0.5;
         ests.push_back(e);
       }

@@ -147,8 +147,7 @@ fs::path WriteGtCsv(const DatasetData& data, const fs::path& dir) {
         e.im_id = it.im_id;
         e.obj_id = gt[g].obj_id;
         e.score = 1.0;
-        e.R = gt[g].cam_R_m2c;
-        e.t = gt[g].cam_t_m2c;
+        e.cam_from_model = gt[g].cam_from_model;
         e.time = 0.5;
         ests.push_back(e);
       }

@@ -17,22 +17,22 @@ Points3 Cube() {
   return p;
 }
 
-const std::vector<SymTransform> kIdentityOnly = {SymTransform{}};
+const std::vector<Pose> kIdentityOnly = {Pose{}};
 
 TEST(PoseError, TranslationOnly) {
   const Points3 pts = Cube();
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d tg(0, 0, 500), te(3, 4, 500);
-  EXPECT_DOUBLE_EQ(Add(I, te, I, tg, pts), 5.0);
-  EXPECT_DOUBLE_EQ(Mssd(I, te, I, tg, pts, kIdentityOnly), 5.0);
-  EXPECT_DOUBLE_EQ(Te(te, tg), 5.0);
-  EXPECT_DOUBLE_EQ(Re(I, I), 0.0);
+  EXPECT_DOUBLE_EQ(Add({I, te}, {I, tg}, pts), 5.0);
+  EXPECT_DOUBLE_EQ(Mssd({I, te}, {I, tg}, pts, kIdentityOnly), 5.0);
+  EXPECT_DOUBLE_EQ(Te({I, te}, {I, tg}), 5.0);
+  EXPECT_DOUBLE_EQ(Re(Pose{I}, Pose{I}), 0.0);
   // Translation parallel to the image plane at depth 500 + z: vertex shift
   // in pixels = f * 5 / Z; max at the nearest vertices (Z = 490).
   Eigen::Matrix3d K;
   K << 500, 0, 320, 0, 500, 240, 0, 0, 1;
-  EXPECT_NEAR(Mspd(I, te, I, tg, K, pts, kIdentityOnly), 500.0 * 5.0 / 490.0, 1e-9);
-  EXPECT_NEAR(Proj(I, te, I, tg, K, pts), 0.5 * (500.0 * 5 / 490 + 500.0 * 5 / 510), 1e-9);
+  EXPECT_NEAR(Mspd({I, te}, {I, tg}, K, pts, kIdentityOnly), 500.0 * 5.0 / 490.0, 1e-9);
+  EXPECT_NEAR(Proj({I, te}, {I, tg}, K, pts), 0.5 * (500.0 * 5 / 490 + 500.0 * 5 / 510), 1e-9);
 }
 
 TEST(PoseError, RotationAndSymmetry) {
@@ -41,14 +41,14 @@ TEST(PoseError, RotationAndSymmetry) {
   const Eigen::Matrix3d Rz =
       Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d t(0, 0, 500);
-  EXPECT_NEAR(Re(Rz, I), 90.0, 1e-12);
+  EXPECT_NEAR(Re(Pose{Rz}, Pose{I}), 90.0, 1e-12);
   // A cube is symmetric under 90 deg about z: ADI and symmetric MSSD are 0.
-  EXPECT_NEAR(Adi(Rz, t, I, t, pts), 0.0, 1e-12);
-  std::vector<SymTransform> syms = {SymTransform{}, SymTransform{Rz, Eigen::Vector3d::Zero()}};
-  EXPECT_NEAR(Mssd(Rz, t, I, t, pts, syms), 0.0, 1e-12);
+  EXPECT_NEAR(Adi({Rz, t}, {I, t}, pts), 0.0, 1e-12);
+  std::vector<Pose> syms = {Pose{}, Pose{Rz, Eigen::Vector3d::Zero()}};
+  EXPECT_NEAR(Mssd({Rz, t}, {I, t}, pts, syms), 0.0, 1e-12);
   // Without the symmetry each vertex moves by |(x,y) - (-y,x)| = sqrt(2 (x^2 + y^2)) = 20.
-  EXPECT_NEAR(Mssd(Rz, t, I, t, pts, kIdentityOnly), 20.0, 1e-12);
-  EXPECT_NEAR(Add(Rz, t, I, t, pts), 20.0, 1e-12);
+  EXPECT_NEAR(Mssd({Rz, t}, {I, t}, pts, kIdentityOnly), 20.0, 1e-12);
+  EXPECT_NEAR(Add({Rz, t}, {I, t}, pts), 20.0, 1e-12);
 }
 
 TEST(PoseError, Precheck) {
@@ -59,7 +59,7 @@ TEST(PoseError, Precheck) {
 TEST(PoseError, ReUsesInverseAndClamps) {
   // Slightly non-orthonormal R: trace may exceed 3; clamp keeps acos finite.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (1 + 1e-9);
-  EXPECT_EQ(Re(R, Eigen::Matrix3d::Identity()), 0.0);
+  EXPECT_EQ(Re(Pose{R}, Pose{}), 0.0);
 }
 
 }  // namespace
@@ -81,12 +81,13 @@ TEST(PoseError, AdiWithModelIndexEqualsPerCallTree) {
     const Eigen::Matrix3d R_e =
         Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(3, -1, 2).normalized()).toRotationMatrix() * R_g;
     const Eigen::Vector3d t_e = t_g + Eigen::Vector3d(k, -2.0 * k, 0.5 * k);
-    EXPECT_NEAR(Adi(R_e, t_e, R_g, t_g, pts, index), Adi(R_e, t_e, R_g, t_g, pts), 1e-12) << k;
+    EXPECT_NEAR(Adi({R_e, t_e}, {R_g, t_g}, pts, index), Adi({R_e, t_e}, {R_g, t_g}, pts), 1e-12)
+        << k;
   }
   // A non-orthonormal R falls back to the exact per-call search.
   Eigen::Matrix3d R_bad = R_g;
   R_bad(0, 0) *= 1.01;
-  EXPECT_EQ(Adi(R_bad, t_g, R_g, t_g, pts, index), Adi(R_bad, t_g, R_g, t_g, pts));
+  EXPECT_EQ(Adi({R_bad, t_g}, {R_g, t_g}, pts, index), Adi({R_bad, t_g}, {R_g, t_g}, pts));
 }
 
 }  // namespace

@@ -145,7 +145,7 @@ TEST(Registry, LoadsPlugin) {
   ASSERT_EQ(s.estimates.size(), 2u);
   EXPECT_EQ(s.estimates[0].scene_id, 2);
   EXPECT_EQ(s.estimates[0].im_id, 3);
-  EXPECT_DOUBLE_EQ(s.estimates[1].t.z(), 500.0);
+  EXPECT_DOUBLE_EQ(s.estimates[1].cam_from_model.t.z(), 500.0);
   EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.25);
   EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);
 }
@@ -177,7 +177,7 @@ TEST(CsvRunner, PassesThroughRowsOfDetectedImages) {
   const RunSummary s = RunPoseRunner(&runner, o);
   ASSERT_EQ(s.estimates.size(), 2u);  // image 7 has no detections
   EXPECT_EQ(runner.dropped_rows(), 1);
-  EXPECT_DOUBLE_EQ(s.estimates[0].t.z(), 800.0);
+  EXPECT_DOUBLE_EQ(s.estimates[0].cam_from_model.t.z(), 800.0);
   EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.5);
   const std::vector<Estimate> back = ParseResultsCsv(ResultsCsvText(s.estimates), "x.csv");
   EXPECT_EQ(back.size(), 2u);
@@ -250,8 +250,9 @@ TEST(Driver, MrcNetEndToEnd) {
   for (const Json& c : expected["cases"]) {
     if (!c["tta"].get<bool>()) continue;
     const Estimate& e = s.estimates[c["det_index"].get<int>()];
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1e-3);
-    for (int i = 0; i < 9; ++i) EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 1e-4);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(), 1e-3);
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(e.cam_from_model.R(i / 3, i % 3), c["R"][i].get<double>(), 1e-4);
   }
   EXPECT_GT(s.estimates[0].time, 0.0);
   EXPECT_EQ(s.estimates[0].time, s.estimates[1].time);  // one per-image time

@@ -13,7 +13,7 @@ class ConstantRunner : public bopeval::PoseRunner {
       bopeval::Estimate e;
       e.obj_id = d.obj_id;
       e.score = d.score;
-      e.t = Eigen::Vector3d(0, 0, tta_ ? 1000.0 : 500.0);
+      e.cam_from_model.t = Eigen::Vector3d(0, 0, tta_ ? 1000.0 : 500.0);
       r.estimates.push_back(e);
     }
     r.time_s = 0.25;

@@ -237,15 +237,18 @@ TEST_F(IcmiRenderTest, BoxRestrictionPacketsAndThreadsDoNotChangeTheImage) {
   ASSERT_GT(poses_.size(), 40u);
   for (const Pose& p : poses_) {
     const PinholeCamera cam = PinholeCamera::FromK(p.K, kW, kH);
-    const RenderResult ref = ren_.Render(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, cam,
-                                         RenderOptions{.restrict_to_box = false, .packets = false});
-    const RenderResult boxed = ren_.Render(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, cam);
-    const RenderResult par = ren_.Render(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, cam,
-                                         RenderOptions{.parallel = true});
+    const RenderResult ref =
+        ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam,
+                    RenderOptions{.restrict_to_box = false, .packets = false});
+    const RenderResult boxed =
+        ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam);
+    const RenderResult par = ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t,
+                                         cam, RenderOptions{.parallel = true});
     ASSERT_EQ(ref.depth.data, boxed.depth.data);
     ASSERT_EQ(ref.depth.data, par.depth.data);
     // The patch holds the same values for the cast box only.
-    const DepthPatch patch = ren_.RenderPatch(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, cam);
+    const DepthPatch patch =
+        ren_.RenderPatch(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam);
     EXPECT_EQ(patch.box.x0, boxed.cast_box.x0);
     EXPECT_EQ(patch.box.y1, boxed.cast_box.y1);
     EXPECT_EQ(patch.depth.data.size(), static_cast<size_t>(boxed.cast_box.area()));
@@ -279,7 +282,8 @@ TEST_F(IcmiRenderTest, BoxRestrictionPacketsAndThreadsDoNotChangeTheImage) {
 TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
   std::vector<DepthImage> serial;
   for (const Pose& p : poses_) {
-    serial.push_back(ren_.RenderDepth(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, p.K, kW, kH));
+    serial.push_back(
+        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, p.K, kW, kH));
   }
   std::vector<DepthImage> threaded(poses_.size());
   std::vector<std::thread> threads;
@@ -288,8 +292,8 @@ TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
     threads.emplace_back([&, k] {
       for (size_t i = k; i < poses_.size(); i += num_threads) {
         const Pose& p = poses_[i];
-        threaded[i] = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, p.K, kW, kH,
-                                       RenderOptions{.parallel = (i % 2 == 0)});
+        threaded[i] = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t,
+                                       p.K, kW, kH, RenderOptions{.parallel = (i % 2 == 0)});
       }
     });
   }
@@ -300,9 +304,9 @@ TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
 TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
   for (const Pose& p : poses_) {
     const DepthImage img =
-        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, p.K, kW, kH);
-    const DepthImage large =
-        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_R_m2c, p.gt.cam_t_m2c, p.K, kW, kH, 3 * kW, 3 * kH);
+        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, p.K, kW, kH);
+    const DepthImage large = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R,
+                                              p.gt.cam_from_model.t, p.K, kW, kH, 3 * kW, 3 * kH);
     ASSERT_EQ(large.width, 3 * kW);
     ASSERT_EQ(large.height, 3 * kH);
     long in = 0, all = 0;

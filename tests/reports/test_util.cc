@@ -72,8 +72,10 @@ void BuildEvals(const fs::path& dir) {
   for (Estimate& e : ests) {
     const Eigen::Vector3d axis(n01(rng), n01(rng), n01(rng));
     const Eigen::Vector3d shift(n01(rng), n01(rng), n01(rng));
-    e.R = Eigen::AngleAxisd(6.0 * M_PI / 180.0, axis.normalized()).toRotationMatrix() * e.R;
-    e.t += 15.0 * shift.normalized();
+    e.cam_from_model.R =
+        Eigen::AngleAxisd(6.0 * M_PI / 180.0, axis.normalized()).toRotationMatrix() *
+        e.cam_from_model.R;
+    e.cam_from_model.t += 15.0 * shift.normalized();
   }
   WriteFileAtomic(dir / "noisy_icmi-test.csv", ResultsCsvText(ests));
   EvalOptions opt;

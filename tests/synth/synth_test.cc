@@ -333,8 +333,8 @@ TEST(SynthModels, DeclaredSymmetriesMapTheVertexSetOntoItself) {
           Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
       const Eigen::Vector3d t(10, -20, 700);
       for (size_t k = 0; k < syms.size(); k += 17) {
-        const SymTransform e = ApplySymmetry(R, t, syms[k]);
-        EXPECT_LT(Mssd(e.R, e.t, R, t, v, syms), 1e-6);
+        const Pose cam_from_model_sym = ApplySymmetry({R, t}, syms[k]);
+        EXPECT_LT(Mssd(cam_from_model_sym, {R, t}, v, syms), 1e-6);
       }
     }
   }
@@ -381,7 +381,7 @@ TEST(BopWriters, JsonFilesReadBackAndUseBopToolkitLayout) {
   SceneGt gt;
   GtInstance g;
   g.obj_id = 3;
-  g.cam_t_m2c = Eigen::Vector3d(1.5, -2.0, 700.25);
+  g.cam_from_model.t = Eigen::Vector3d(1.5, -2.0, 700.25);
   gt[0] = {g, g};
   gt[10] = {g};
   gt[2] = {};
@@ -396,7 +396,7 @@ TEST(BopWriters, JsonFilesReadBackAndUseBopToolkitLayout) {
   const SceneGt back = LoadSceneGt(dir / "scene_gt.json");
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back.at(0).size(), 2u);
-  EXPECT_EQ(back.at(0)[1].cam_t_m2c, g.cam_t_m2c);
+  EXPECT_EQ(back.at(0)[1].cam_from_model.t, g.cam_from_model.t);
 
   SceneCamera cam;
   cam[0].K << 572.5, 0, 320.25, 0, 573, 240, 0, 0, 1;
@@ -599,8 +599,8 @@ TEST(SynthDataset, MasksAndDepthAgreeWithTheGroundTruth) {
         const GtInfo& info = gi.at(im)[k];
         EXPECT_EQ(std::count(mv.data.begin(), mv.data.end(), 1), info.px_count_visib);
         const GtInstance& g = gt.at(im)[k];
-        const DepthImage r =
-            renderer.RenderDepth(g.obj_id, g.cam_R_m2c, g.cam_t_m2c, cam.at(im).K, 640, 480);
+        const DepthImage r = renderer.RenderDepth(g.obj_id, g.cam_from_model.R, g.cam_from_model.t,
+                                                  cam.at(im).K, 640, 480);
         double sum = 0.0;
         long n = 0, mask_px = 0;
         for (size_t i = 0; i < r.data.size(); ++i) {
@@ -721,9 +721,9 @@ TEST(SynthPredictions, RowsLabelsAndErrors) {
         l["noise_mm"].get<double>() < 3.0) {
       // Far from GT as a raw pose, close with the symmetries.
       const auto syms = SymmetryTransformations(info.at(e.obj_id));
-      const double mssd = Mssd(e.R, e.t, g.cam_R_m2c, g.cam_t_m2c, models[e.obj_id].vertices, syms);
+      const double mssd = Mssd(e.cam_from_model, g.cam_from_model, models[e.obj_id].vertices, syms);
       const double plain =
-          Mssd(e.R, e.t, g.cam_R_m2c, g.cam_t_m2c, models[e.obj_id].vertices, {SymTransform{}});
+          Mssd(e.cam_from_model, g.cam_from_model, models[e.obj_id].vertices, {Pose{}});
       EXPECT_LT(mssd, 6.0);
       EXPECT_GT(plain, 10.0);
       ++sym_checked;
@@ -828,8 +828,7 @@ TEST(SynthEval, GroundTruthAsEstimatesScoresExactlyOne) {
         e.im_id = im;
         e.obj_id = insts[k].obj_id;
         e.score = gi.at(im)[k].visib_fract;
-        e.R = insts[k].cam_R_m2c;
-        e.t = insts[k].cam_t_m2c;
+        e.cam_from_model = insts[k].cam_from_model;
         e.time = 1.0;
         ests.push_back(e);
       }

@@ -84,8 +84,8 @@ void RunOnSynth(bool tta) {
   std::map<std::tuple<int, int, int>, int> got;
   for (const Estimate& e : ests) {
     ++got[{e.scene_id, e.im_id, e.obj_id}];
-    EXPECT_TRUE(e.t.allFinite()) << "line " << e.line;
-    EXPECT_GT(e.t.z(), 0.0) << "line " << e.line;
+    EXPECT_TRUE(e.cam_from_model.t.allFinite()) << "line " << e.line;
+    EXPECT_GT(e.cam_from_model.t.z(), 0.0) << "line " << e.line;
     EXPECT_GE(e.time, 0.0) << "line " << e.line;
   }
   EXPECT_EQ(got, want);
