@@ -36,8 +36,8 @@ GtInstanceInfo CalcGtInstanceInfo(const Renderer& renderer, const GtInstance& gt
   const int w = depth_mm.width, h = depth_mm.height;
   // The 3x canvas of calc_gt_info.py: principal point shifted by (w, h).
   const PinholeCamera camera = PinholeCamera::FromK(K, w, h).Canvas(w, h, 3 * w, 3 * h);
-  const DepthPatch large = renderer.RenderPatch(gt.obj_id, gt.cam_from_model.R, gt.cam_from_model.t,
-                                                camera, options.render);
+  const DepthPatch large =
+      renderer.RenderPatch(gt.obj_id, gt.cam_from_model, camera, options.render);
 
   GtInstanceInfo out;
   if (options.compute_masks) {

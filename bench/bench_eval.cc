@@ -134,8 +134,8 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     for (int r = 0; r < reps; ++r)
       for (const Pair& p : pairs)
-        Vsd(renderer, p.gt->obj_id, p.est->cam_from_model.R, p.est->cam_from_model.t,
-            p.gt->cam_from_model.R, p.gt->cam_from_model.t, *p.depth, p.cam->K, p.diameter, vp, ro);
+        Vsd(renderer, p.gt->obj_id, p.est->cam_from_model, p.gt->cam_from_model, *p.depth, p.cam->K,
+            p.diameter, vp, ro);
     const double full = Seconds(t0) / reps / pairs.size();
     fmt::print("| vsd metric only (2 renders + VSD, depth in memory) | - | {} | - | {:.4f} | - |\n",
                pairs.size(), 1e3 * full);

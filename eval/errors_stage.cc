@@ -108,8 +108,8 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
     const SceneData& sd = data.scenes.at(scene_id);
     const GtInstance& gt = sd.gt.at(im_id)[gt_id];
     gt_renders[i] =
-        RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_from_model.R, gt.cam_from_model.t,
-                       sd.camera.at(im_id).K, data.params.im_width, data.params.im_height);
+        RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_from_model, sd.camera.at(im_id).K,
+                       data.params.im_width, data.params.im_height);
   });
 
   // ADI: one k-d tree per object, in model coordinates.
@@ -154,9 +154,9 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
           const DepthImage& depth = depths[depth_index.at({j.scene_id, j.im_id})];
           const DepthPatch& gt_render =
               gt_renders[gt_render_index.at(std::make_tuple(j.scene_id, j.im_id, gt_id))];
-          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, cam_from_model_est.R,
-                                       t_e, t_g, gt_render, cam.K, depth, vsd_delta, opt.vsd_taus,
-                                       opt.vsd_normalized_by_diameter);
+          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, cam_from_model_est,
+                                       cam_from_model_gt, gt_render, cam.K, depth, vsd_delta,
+                                       opt.vsd_taus, opt.vsd_normalized_by_diameter);
           break;
         }
         case ErrorType::kMssd:

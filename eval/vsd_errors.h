@@ -6,20 +6,19 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/pose.h"
 #include "dataset/image.h"
 #include "render/renderer.h"
 
 namespace bopeval {
 
-DepthPatch RenderGtForVsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R_g,
-                          const Eigen::Vector3d& t_g, const Eigen::Matrix3d& K, int width,
-                          int height);
+DepthPatch RenderGtForVsd(const Renderer& renderer, int obj_id, const Pose& cam_from_model_gt,
+                          const Eigen::Matrix3d& K, int width, int height);
 
 std::vector<double> ComputeVsdErrors(const Renderer& renderer, int obj_id, double diameter,
-                                     const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e,
-                                     const Eigen::Vector3d& t_g, const DepthPatch& gt_render,
-                                     const Eigen::Matrix3d& K, const DepthImage& depth,
-                                     double delta, const std::vector<double>& taus,
-                                     bool normalized_by_diameter);
+                                     const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+                                     const DepthPatch& gt_render, const Eigen::Matrix3d& K,
+                                     const DepthImage& depth, double delta,
+                                     const std::vector<double>& taus, bool normalized_by_diameter);
 
 }  // namespace bopeval

@@ -143,37 +143,36 @@ bool SphereProjectionsOverlap(double radius, const Eigen::Vector3d& t_e,
   return proj_dist < thresh;  // false for NaN
 }
 
-DepthPatch RenderForVsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R,
-                        const Eigen::Vector3d& t, const Eigen::Matrix3d& K, int width, int height,
+DepthPatch RenderForVsd(const Renderer& renderer, int obj_id, const Pose& cam_from_model,
+                        const Eigen::Matrix3d& K, int width, int height,
                         const RenderOptions& render_options) {
-  return renderer.RenderPatch(obj_id, R, t, PinholeCamera::FromK(K, width, height), render_options);
+  return renderer.RenderPatch(obj_id, cam_from_model, PinholeCamera::FromK(K, width, height),
+                              render_options);
 }
 
 std::vector<double> VsdWithGtRender(const Renderer& renderer, int obj_id,
-                                    const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e,
-                                    const Eigen::Vector3d& t_g, const DepthPatch& gt_render,
-                                    const DepthImage& test_depth_mm, const Eigen::Matrix3d& K,
-                                    double diameter, const VsdParams& params,
-                                    const RenderOptions& render_options) {
-  if (!SphereProjectionsOverlap(0.5 * diameter, t_e, t_g)) {
+                                    const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+                                    const DepthPatch& gt_render, const DepthImage& test_depth_mm,
+                                    const Eigen::Matrix3d& K, double diameter,
+                                    const VsdParams& params, const RenderOptions& render_options) {
+  if (!SphereProjectionsOverlap(0.5 * diameter, cam_from_model_est.t, cam_from_model_gt.t)) {
     return std::vector<double>(params.taus.size(), 1.0);
   }
-  const DepthPatch est = RenderForVsd(renderer, obj_id, R_e, t_e, K, test_depth_mm.width,
+  const DepthPatch est = RenderForVsd(renderer, obj_id, cam_from_model_est, K, test_depth_mm.width,
                                       test_depth_mm.height, render_options);
   return VsdFromRenders(test_depth_mm, est, gt_render, K, diameter, params).errors;
 }
 
-std::vector<double> Vsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R_e,
-                        const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-                        const Eigen::Vector3d& t_g, const DepthImage& test_depth_mm,
+std::vector<double> Vsd(const Renderer& renderer, int obj_id, const Pose& cam_from_model_est,
+                        const Pose& cam_from_model_gt, const DepthImage& test_depth_mm,
                         const Eigen::Matrix3d& K, double diameter, const VsdParams& params,
                         const RenderOptions& render_options) {
-  if (!SphereProjectionsOverlap(0.5 * diameter, t_e, t_g)) {
+  if (!SphereProjectionsOverlap(0.5 * diameter, cam_from_model_est.t, cam_from_model_gt.t)) {
     return std::vector<double>(params.taus.size(), 1.0);
   }
-  const DepthPatch gt = RenderForVsd(renderer, obj_id, R_g, t_g, K, test_depth_mm.width,
+  const DepthPatch gt = RenderForVsd(renderer, obj_id, cam_from_model_gt, K, test_depth_mm.width,
                                      test_depth_mm.height, render_options);
-  const DepthPatch est = RenderForVsd(renderer, obj_id, R_e, t_e, K, test_depth_mm.width,
+  const DepthPatch est = RenderForVsd(renderer, obj_id, cam_from_model_est, K, test_depth_mm.width,
                                       test_depth_mm.height, render_options);
   return VsdFromRenders(test_depth_mm, est, gt, K, diameter, params).errors;
 }

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/pose.h"
 #include "dataset/image.h"
 #include "metrics/visibility.h"
 #include "render/renderer.h"
@@ -55,25 +56,24 @@ VsdStats VsdFromRenders(const DepthImage& test_depth_mm, const DepthPatch& est,
 bool SphereProjectionsOverlap(double radius, const Eigen::Vector3d& t_e,
                               const Eigen::Vector3d& t_g);
 
-// The error calculator's VSD: the bounding-sphere precheck (radius = diameter / 2; no
-// overlap gives 1.0 for every tau without rendering), then renders of both poses at the test
-// depth's size with fx, fy, cx, cy of K, then VSD.
-std::vector<double> Vsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R_e,
-                        const Eigen::Vector3d& t_e, const Eigen::Matrix3d& R_g,
-                        const Eigen::Vector3d& t_g, const DepthImage& test_depth_mm,
+// The error calculator's VSD of two cam_from_model poses: the bounding-sphere precheck
+// (radius = diameter / 2; no overlap gives 1.0 for every tau without rendering), then renders
+// of both poses at the test depth's size with fx, fy, cx, cy of K, then VSD.
+std::vector<double> Vsd(const Renderer& renderer, int obj_id, const Pose& cam_from_model_est,
+                        const Pose& cam_from_model_gt, const DepthImage& test_depth_mm,
                         const Eigen::Matrix3d& K, double diameter, const VsdParams& params = {},
                         const RenderOptions& render_options = {});
 
 // As above with the GT render done once by the caller (RenderForVsd) and reused for every
-// estimate of that GT instance. t_g is needed for the precheck.
-DepthPatch RenderForVsd(const Renderer& renderer, int obj_id, const Eigen::Matrix3d& R,
-                        const Eigen::Vector3d& t, const Eigen::Matrix3d& K, int width, int height,
+// estimate of that GT instance. cam_from_model_gt is needed for the precheck (its t only).
+DepthPatch RenderForVsd(const Renderer& renderer, int obj_id, const Pose& cam_from_model,
+                        const Eigen::Matrix3d& K, int width, int height,
                         const RenderOptions& render_options = {});
 std::vector<double> VsdWithGtRender(const Renderer& renderer, int obj_id,
-                                    const Eigen::Matrix3d& R_e, const Eigen::Vector3d& t_e,
-                                    const Eigen::Vector3d& t_g, const DepthPatch& gt_render,
-                                    const DepthImage& test_depth_mm, const Eigen::Matrix3d& K,
-                                    double diameter, const VsdParams& params = {},
+                                    const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+                                    const DepthPatch& gt_render, const DepthImage& test_depth_mm,
+                                    const Eigen::Matrix3d& K, double diameter,
+                                    const VsdParams& params = {},
                                     const RenderOptions& render_options = {});
 
 }  // namespace bopeval

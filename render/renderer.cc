@@ -13,19 +13,17 @@
 namespace bopeval {
 namespace {
 
-// Pose of the camera seen from the model: rays are cast in model coordinates so that the
-// scene is built once.
+// The camera seen from the model: rays are cast in model coordinates so that the scene is
+// built once.
 struct ModelFromCam {
-  Eigen::Matrix3d R_inv;          // model_from_cam rotation part (R^-1)
-  Eigen::Vector3d origin;         // camera centre in the model frame, -R^-1 t
+  Pose model_from_cam;            // R^-1, -R^-1 t: t is the camera centre in the model frame
   Eigen::Matrix3d normal_to_cam;  // R^-T, maps model-frame normals to the camera frame
 };
 
-ModelFromCam Invert(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+ModelFromCam Invert(const Pose& cam_from_model) {
   ModelFromCam m;
-  m.R_inv = R.inverse();
-  m.origin = -(m.R_inv * t);
-  m.normal_to_cam = m.R_inv.transpose();
+  m.model_from_cam = cam_from_model.Inverse();
+  m.normal_to_cam = m.model_from_cam.R.transpose();
   return m;
 }
 
@@ -56,8 +54,9 @@ PixelBox CastRays(const ModelScene& scene, const ModelFromCam& m, const PinholeC
     rh.max_x = std::max(rh.max_x, x);
   };
   auto direction = [&](int x, int y) {
-    return Eigen::Vector3d(m.R_inv * Eigen::Vector3d((x + 0.5 - camera.cx) / camera.fx,
-                                                     (y + 0.5 - camera.cy) / camera.fy, 1.0));
+    return Eigen::Vector3d(m.model_from_cam.R * Eigen::Vector3d((x + 0.5 - camera.cx) / camera.fx,
+                                                                (y + 0.5 - camera.cy) / camera.fy,
+                                                                1.0));
   };
   // Packets are 4 x 4 pixel tiles (about 1.4x faster than 16 x 1 rows); a band is 4 rows and
   // is rendered by exactly one task.
@@ -77,7 +76,7 @@ PixelBox CastRays(const ModelScene& scene, const ModelFromCam& m, const PinholeC
             dirs[count++] = direction(xi, y);
           }
         }
-        scene.IntersectPacket(m.origin, dirs, count, hits);
+        scene.IntersectPacket(m.model_from_cam.t, dirs, count, hits);
         for (int i = 0; i < count; ++i) {
           if (hits[i].face >= 0) emit(xs[i], ys[i], hits[i]);
         }
@@ -87,7 +86,7 @@ PixelBox CastRays(const ModelScene& scene, const ModelFromCam& m, const PinholeC
     for (int y = y_begin; y < y_end; ++y) {
       for (int x = box.x0; x < box.x1; ++x) {
         RayHit hit;
-        if (scene.Intersect(m.origin, direction(x, y), &hit)) emit(x, y, hit);
+        if (scene.Intersect(m.model_from_cam.t, direction(x, y), &hit)) emit(x, y, hit);
       }
     }
   };
@@ -167,15 +166,15 @@ const ModelScene& Renderer::Scene(int obj_id) const {
   return *it->second;
 }
 
-PixelBox Renderer::CastBox(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+PixelBox Renderer::CastBox(int obj_id, const Pose& cam_from_model,
                            const PinholeCamera& camera) const {
   const PixelBox full{0, 0, camera.width, camera.height};
   const ModelScene& scene = Scene(obj_id);
-  if (!R.allFinite() || !t.allFinite()) return {};
+  if (!cam_from_model.R.allFinite() || !cam_from_model.t.allFinite()) return {};
   double u_min = std::numeric_limits<double>::infinity(), u_max = -u_min;
   double v_min = u_min, v_max = -u_min;
   for (const Eigen::Vector3d& corner : scene.BoxCorners()) {
-    const Eigen::Vector3d p = R * corner + t;
+    const Eigen::Vector3d p = cam_from_model * corner;
     if (!(p.z() > 0.0)) return full;
     const double u = camera.fx * p.x() / p.z() + camera.cx;
     const double v = camera.fy * p.y() / p.z() + camera.cy;
@@ -194,8 +193,8 @@ PixelBox Renderer::CastBox(int obj_id, const Eigen::Matrix3d& R, const Eigen::Ve
   return b;
 }
 
-RenderResult Renderer::Render(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                              const PinholeCamera& camera, const RenderOptions& options) const {
+RenderResult Renderer::Render(int obj_id, const Pose& cam_from_model, const PinholeCamera& camera,
+                              const RenderOptions& options) const {
   CheckCamera(camera);
   const ModelScene& scene = Scene(obj_id);
   const size_t num_px = static_cast<size_t>(camera.width) * camera.height;
@@ -210,12 +209,12 @@ RenderResult Renderer::Render(int obj_id, const Eigen::Matrix3d& R, const Eigen:
   }
   if (options.output_normals) out.normals.assign(num_px, Eigen::Vector3f::Zero());
 
-  if (!R.allFinite() || !t.allFinite()) return out;
-  out.cast_box = options.restrict_to_box ? CastBox(obj_id, R, t, camera)
+  if (!cam_from_model.R.allFinite() || !cam_from_model.t.allFinite()) return out;
+  out.cast_box = options.restrict_to_box ? CastBox(obj_id, cam_from_model, camera)
                                          : PixelBox{0, 0, camera.width, camera.height};
   if (out.cast_box.empty()) return out;
-  const ModelFromCam m = Invert(R, t);
-  if (!m.R_inv.allFinite()) return out;  // singular R
+  const ModelFromCam m = Invert(cam_from_model);
+  if (!m.model_from_cam.R.allFinite()) return out;  // singular R
 
   out.hit_box =
       CastRays(scene, m, camera, out.cast_box, options, [&](int x, int y, const RayHit& hit) {
@@ -231,17 +230,17 @@ RenderResult Renderer::Render(int obj_id, const Eigen::Matrix3d& R, const Eigen:
   return out;
 }
 
-DepthPatch Renderer::RenderPatch(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+DepthPatch Renderer::RenderPatch(int obj_id, const Pose& cam_from_model,
                                  const PinholeCamera& camera, const RenderOptions& options) const {
   CheckCamera(camera);
   const ModelScene& scene = Scene(obj_id);
   DepthPatch out;
-  if (!R.allFinite() || !t.allFinite()) return out;
-  const PixelBox box = options.restrict_to_box ? CastBox(obj_id, R, t, camera)
+  if (!cam_from_model.R.allFinite() || !cam_from_model.t.allFinite()) return out;
+  const PixelBox box = options.restrict_to_box ? CastBox(obj_id, cam_from_model, camera)
                                                : PixelBox{0, 0, camera.width, camera.height};
   if (box.empty()) return out;
-  const ModelFromCam m = Invert(R, t);
-  if (!m.R_inv.allFinite()) return out;
+  const ModelFromCam m = Invert(cam_from_model);
+  if (!m.model_from_cam.R.allFinite()) return out;
   out.box = box;
   out.depth.width = box.x1 - box.x0;
   out.depth.height = box.y1 - box.y0;
@@ -252,25 +251,23 @@ DepthPatch Renderer::RenderPatch(int obj_id, const Eigen::Matrix3d& R, const Eig
   return out;
 }
 
-DepthImage Renderer::RenderDepth(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                 const Eigen::Matrix3d& K, int width, int height,
-                                 const RenderOptions& options) const {
+DepthImage Renderer::RenderDepth(int obj_id, const Pose& cam_from_model, const Eigen::Matrix3d& K,
+                                 int width, int height, const RenderOptions& options) const {
   RenderOptions o = options;
   o.output_mask = false;
   o.output_normals = false;
-  return Render(obj_id, R, t, PinholeCamera::FromK(K, width, height), o).depth;
+  return Render(obj_id, cam_from_model, PinholeCamera::FromK(K, width, height), o).depth;
 }
 
-DepthImage Renderer::RenderDepth(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                 const Eigen::Matrix3d& K, int offset_x, int offset_y,
-                                 int canvas_width, int canvas_height,
+DepthImage Renderer::RenderDepth(int obj_id, const Pose& cam_from_model, const Eigen::Matrix3d& K,
+                                 int offset_x, int offset_y, int canvas_width, int canvas_height,
                                  const RenderOptions& options) const {
   RenderOptions o = options;
   o.output_mask = false;
   o.output_normals = false;
   const PinholeCamera cam =
       PinholeCamera::FromK(K, 0, 0).Canvas(offset_x, offset_y, canvas_width, canvas_height);
-  return Render(obj_id, R, t, cam, o).depth;
+  return Render(obj_id, cam_from_model, cam, o).depth;
 }
 
 }  // namespace bopeval

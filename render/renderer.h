@@ -4,7 +4,7 @@
 //    through image point (u, v) = (c + 0.5, r + 0.5), u = fx X/Z + cx, v = fy Y/Z + cy;
 //  * both triangle faces count, nearest hit wins, background = 0;
 //  * the skew of K is ignored.
-// Poses are cam_from_model: x_cam = R * x_model + t (t in mm).
+// Poses are cam_from_model (core/pose.h): x_cam = R * x_model + t (t in mm).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/pose.h"
 #include "dataset/image.h"
 #include "dataset/model.h"
 #include "render/model_scene.h"
@@ -93,29 +94,28 @@ class Renderer {
   // Throws std::out_of_range for an unknown obj_id.
   const ModelScene& Scene(int obj_id) const;
 
-  // Full render. A non-finite R or t gives an empty (all background) image. R must be
-  // invertible; rays are mapped into the model frame with R^-1 (= R^T for a rotation).
-  RenderResult Render(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                      const PinholeCamera& camera, const RenderOptions& options = {}) const;
+  // Full render of the model at cam_from_model. A non-finite R or t gives an empty (all
+  // background) image. R must be invertible; rays are mapped into the model frame with
+  // cam_from_model.Inverse() (R^-1, = R^T for a rotation).
+  RenderResult Render(int obj_id, const Pose& cam_from_model, const PinholeCamera& camera,
+                      const RenderOptions& options = {}) const;
 
   // Same depth values as Render, stored for the cast box only (cheap for small objects on
   // large canvases). output_mask / output_normals are ignored.
-  DepthPatch RenderPatch(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const PinholeCamera& camera, const RenderOptions& options = {}) const;
+  DepthPatch RenderPatch(int obj_id, const Pose& cam_from_model, const PinholeCamera& camera,
+                         const RenderOptions& options = {}) const;
 
   // Depth only, W x H image with fx, fy, cx, cy from K.
-  DepthImage RenderDepth(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const Eigen::Matrix3d& K, int width, int height,
-                         const RenderOptions& options = {}) const;
+  DepthImage RenderDepth(int obj_id, const Pose& cam_from_model, const Eigen::Matrix3d& K,
+                         int width, int height, const RenderOptions& options = {}) const;
   // Depth on a canvas_width x canvas_height canvas that holds the image at
   // (offset_x, offset_y) (see PinholeCamera::Canvas).
-  DepthImage RenderDepth(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const Eigen::Matrix3d& K, int offset_x, int offset_y, int canvas_width,
-                         int canvas_height, const RenderOptions& options = {}) const;
+  DepthImage RenderDepth(int obj_id, const Pose& cam_from_model, const Eigen::Matrix3d& K,
+                         int offset_x, int offset_y, int canvas_width, int canvas_height,
+                         const RenderOptions& options = {}) const;
 
   // Pixels where rays are cast for this pose (see RenderOptions::restrict_to_box).
-  PixelBox CastBox(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                   const PinholeCamera& camera) const;
+  PixelBox CastBox(int obj_id, const Pose& cam_from_model, const PinholeCamera& camera) const;
 
  private:
   std::map<int, std::unique_ptr<ModelScene>> scenes_;

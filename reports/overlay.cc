@@ -189,8 +189,7 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
       for (const GtInstance& g : sd.gt.at(s.im_id)) {
         if (!target_objs.count(g.obj_id)) continue;
         ensure_model(g.obj_id);
-        const RenderResult r =
-            renderer.Render(g.obj_id, g.cam_from_model.R, g.cam_from_model.t, camera, ro);
+        const RenderResult r = renderer.Render(g.obj_id, g.cam_from_model, camera, ro);
         DrawSilhouetteContours(r.mask, opt.gt_colour, opt.thickness, &image);
       }
     }
@@ -219,8 +218,7 @@ std::vector<OverlayImage> WriteOverlays(const EvalRun& run, const fs::path& resu
       oe.label = fmt::format("{}#{} {} {}", obj_id, est_id, rank_type,
                              ErrorText(rank_type, oe.errors[rank_type]));
       ensure_model(obj_id);
-      const RenderResult r =
-          renderer.Render(obj_id, est.cam_from_model.R, est.cam_from_model.t, camera, ro);
+      const RenderResult r = renderer.Render(obj_id, est.cam_from_model, camera, ro);
       DrawSilhouetteContours(r.mask, opt.estimate_colour, opt.thickness, &image);
       if (!r.hit_box.empty()) labels.emplace_back(r.hit_box, oe.label);
       ov.estimates.push_back(std::move(oe));

@@ -220,8 +220,7 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
   renders.reserve(placed.size());
   for (size_t k = 0; k < placed.size(); ++k) {
     const GtInstance& g = placed[k].gt;
-    renders.push_back(
-        ctx.renderer.Render(g.obj_id, g.cam_from_model.R, g.cam_from_model.t, camera, ro));
+    renders.push_back(ctx.renderer.Render(g.obj_id, g.cam_from_model, camera, ro));
     const RenderResult& r = renders.back();
     const PixelBox& b = r.hit_box;
     for (int y = b.y0; y < b.y1; ++y) {

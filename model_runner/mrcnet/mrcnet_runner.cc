@@ -190,7 +190,7 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     const Eigen::Vector2d cell = XyCellCentre(tr.xy_cell, info.xy_cells);
     tr.tau0 = {cell.x(), cell.y(), DepthBinCentre(tr.z_bin, info.depth_range, Zb)};
     tr.t0 = DecodeSite(tr.tau0, tr.K_roi, S);
-    const ShadedRender r = renderer_.Render(det.obj_id, tr.R0, tr.t0, tr.K_roi, S);
+    const ShadedRender r = renderer_.Render(det.obj_id, {tr.R0, tr.t0}, tr.K_roi, S);
     tr.render_rect = BoxMapFromSilhouette(r.mask, S, 0.125);
     const std::vector<float> map = RasterizeBoxMap(tr.render_rect, S);
     float* dst = &render4[k * 4 * plane];

@@ -32,9 +32,11 @@ void ShadedRenderer::AddModel(const ObjectModel& model) {
   normals_[model.obj_id] = std::move(m);
 }
 
-ShadedRender ShadedRenderer::Render(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+ShadedRender ShadedRenderer::Render(int obj_id, const Pose& cam_from_model,
                                     const Eigen::Matrix3d& K, int size,
                                     const PhongParams& phong) const {
+  const Eigen::Matrix3d& R = cam_from_model.R;
+  const Eigen::Vector3d& t = cam_from_model.t;
   const Mesh& mesh = normals_.at(obj_id);
   const ModelScene& scene = renderer_.Scene(obj_id);
   ShadedRender out;
@@ -44,7 +46,7 @@ ShadedRender ShadedRenderer::Render(int obj_id, const Eigen::Matrix3d& R, const 
   if (!R.allFinite() || !t.allFinite() || t.norm() == 0.0) return out;
 
   const PinholeCamera camera = PinholeCamera::FromK(K, size, size);
-  const PixelBox box = renderer_.CastBox(obj_id, R, t, camera);
+  const PixelBox box = renderer_.CastBox(obj_id, cam_from_model, camera);
   if (box.empty()) return out;
   const Eigen::Matrix3d Rt = R.transpose();
   const Eigen::Vector3d origin = -Rt * t;  // camera centre in the model frame

@@ -15,6 +15,7 @@
 #include <map>
 #include <vector>
 
+#include "core/pose.h"
 #include "dataset/model.h"
 #include "render/renderer.h"
 
@@ -39,10 +40,10 @@ class ShadedRenderer {
   void AddModel(const ObjectModel& model);
   bool HasModel(int obj_id) const { return normals_.count(obj_id) > 0; }
 
-  // Renders object obj_id at cam_from_model (R, t) with intrinsics K on a size x size canvas.
+  // Renders object obj_id at cam_from_model with intrinsics K on a size x size canvas.
   // Throws std::out_of_range for an unknown object.
-  ShadedRender Render(int obj_id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                      const Eigen::Matrix3d& K, int size, const PhongParams& phong = {}) const;
+  ShadedRender Render(int obj_id, const Pose& cam_from_model, const Eigen::Matrix3d& K, int size,
+                      const PhongParams& phong = {}) const;
 
  private:
   struct Mesh {

@@ -240,8 +240,8 @@ TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
     const double diameter = infos.at(key.obj_id).diameter;
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<double> ours =
-        Vsd(ren, key.obj_id, e->cam_from_model.R, e->cam_from_model.t, gt.cam_from_model.R,
-            gt.cam_from_model.t, depth.at({key.scene_id, key.im_id}), cam.K, diameter, params);
+        Vsd(ren, key.obj_id, e->cam_from_model, gt.cam_from_model,
+            depth.at({key.scene_id, key.im_id}), cam.K, diameter, params);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (SphereProjectionsOverlap(0.5 * diameter, e->cam_from_model.t, gt.cam_from_model.t)) {
@@ -287,29 +287,26 @@ TEST(Vsd, GtPoseAsEstimateIsZeroAndFarEstimateIsOne) {
   ASSERT_EQ(g.obj_id, 5);
   const DepthImage depth = LoadDepthImage(dir / "depth/000000.png", cams.at(0).depth_scale);
   const double diameter = LoadModelsInfo(icmi / "models_eval/models_info.json").at(5).diameter;
-  for (double v : Vsd(ren, 5, g.cam_from_model.R, g.cam_from_model.t, g.cam_from_model.R,
-                      g.cam_from_model.t, depth, cams.at(0).K, diameter)) {
+  for (double v : Vsd(ren, 5, g.cam_from_model, g.cam_from_model, depth, cams.at(0).K, diameter)) {
     EXPECT_EQ(v, 0.0);
   }
   const Eigen::Vector3d far_t = g.cam_from_model.t + Eigen::Vector3d(400, 0, 0);
   ASSERT_FALSE(SphereProjectionsOverlap(0.5 * diameter, far_t, g.cam_from_model.t));
-  for (double v : Vsd(ren, 5, g.cam_from_model.R, far_t, g.cam_from_model.R, g.cam_from_model.t,
-                      depth, cams.at(0).K, diameter)) {
+  for (double v :
+       Vsd(ren, 5, {g.cam_from_model.R, far_t}, g.cam_from_model, depth, cams.at(0).K, diameter)) {
     EXPECT_EQ(v, 1.0);
   }
   // The image-based overload and the cached-GT overload agree with the convenience one.
   const Eigen::Vector3d near_t = g.cam_from_model.t + Eigen::Vector3d(5, -3, 8);
-  const std::vector<double> a = Vsd(ren, 5, g.cam_from_model.R, near_t, g.cam_from_model.R,
-                                    g.cam_from_model.t, depth, cams.at(0).K, diameter);
-  const DepthPatch gt_render =
-      RenderForVsd(ren, 5, g.cam_from_model.R, g.cam_from_model.t, cams.at(0).K, 640, 480);
+  const std::vector<double> a =
+      Vsd(ren, 5, {g.cam_from_model.R, near_t}, g.cam_from_model, depth, cams.at(0).K, diameter);
+  const DepthPatch gt_render = RenderForVsd(ren, 5, g.cam_from_model, cams.at(0).K, 640, 480);
   const std::vector<double> b =
-      VsdWithGtRender(ren, 5, g.cam_from_model.R, near_t, g.cam_from_model.t, gt_render, depth,
+      VsdWithGtRender(ren, 5, {g.cam_from_model.R, near_t}, g.cam_from_model, gt_render, depth,
                       cams.at(0).K, diameter);
   const DepthImage est_depth =
-      ren.RenderDepth(5, g.cam_from_model.R, near_t, cams.at(0).K, 640, 480);
-  const DepthImage gt_depth =
-      ren.RenderDepth(5, g.cam_from_model.R, g.cam_from_model.t, cams.at(0).K, 640, 480);
+      ren.RenderDepth(5, {g.cam_from_model.R, near_t}, cams.at(0).K, 640, 480);
+  const DepthImage gt_depth = ren.RenderDepth(5, g.cam_from_model, cams.at(0).K, 640, 480);
   const std::vector<double> c =
       Vsd(depth, est_depth, gt_depth, cams.at(0).K, 15.0, BopVsdTaus(), true, diameter);
   EXPECT_EQ(a, b);

@@ -71,10 +71,8 @@ TEST(Renderer, PlaneDepthIsAnalyticZEverywhere) {
   ren.AddModel(MakeBigTriangle(2, 500.0, 0.2));
   const Eigen::Matrix3d K = MakeK(572.0, 573.0, 325.3, 242.1);
   const PinholeCamera cam = PinholeCamera::FromK(K, kW, kH);
-  const RenderResult flat =
-      ren.Render(1, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), cam);
-  const RenderResult tilted =
-      ren.Render(2, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), cam);
+  const RenderResult flat = ren.Render(1, Pose{}, cam);
+  const RenderResult tilted = ren.Render(2, Pose{}, cam);
   ASSERT_EQ(flat.depth.width, kW);
   ASSERT_EQ(flat.depth.height, kH);
   for (int y = 0; y < kH; ++y) {
@@ -103,8 +101,7 @@ TEST(Renderer, PixelCentreConvention) {
                          {Eigen::Vector3d(x0, y0, z), Eigen::Vector3d(x1, y0, z),
                           Eigen::Vector3d(x1, y1, z), Eigen::Vector3d(x0, y1, z)},
                          {Eigen::Vector3i(0, 1, 2), Eigen::Vector3i(0, 2, 3)}));
-  const RenderResult r = ren.Render(7, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(),
-                                    PinholeCamera::FromK(K, kW, kH));
+  const RenderResult r = ren.Render(7, Pose{}, PinholeCamera::FromK(K, kW, kH));
   long hits = 0;
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
@@ -158,7 +155,7 @@ TEST(Renderer, RotatedCubeMatchesSlabIntersection) {
                              Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   const Eigen::Vector3d t(12.0, -7.0, 600.0);
-  const RenderResult r = ren.Render(3, R, t, PinholeCamera::FromK(K, kW, kH),
+  const RenderResult r = ren.Render(3, {R, t}, PinholeCamera::FromK(K, kW, kH),
                                     RenderOptions{.output_mask = true, .output_normals = true});
   long checked_hits = 0, checked_misses = 0;
   for (int y = 0; y < kH; ++y) {
@@ -194,7 +191,7 @@ TEST(Renderer, CubeFrontFaceDepth) {
   ren.AddModel(MakeCube(3, 50.0));
   const Eigen::Matrix3d K = MakeK(560.0, 560.0, 319.5, 239.5);
   const DepthImage d =
-      ren.RenderDepth(3, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 600), K, kW, kH);
+      ren.RenderDepth(3, Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 600)}, K, kW, kH);
   EXPECT_EQ(d.at(320, 240), 550.0f);
   EXPECT_EQ(d.at(0, 0), 0.0f);
   // Front face spans u in cx +- 560 * 50 / 550 = [268.59, 370.41]; pixel c is sampled at
@@ -225,30 +222,27 @@ class IcmiRenderTest : public ::testing::Test {
       }
     }
   }
-  struct Pose {
+  struct PosedGt {
     GtInstance gt;
     Eigen::Matrix3d K;
   };
   Renderer ren_;
-  std::vector<Pose> poses_;
+  std::vector<PosedGt> poses_;
 };
 
 TEST_F(IcmiRenderTest, BoxRestrictionPacketsAndThreadsDoNotChangeTheImage) {
   ASSERT_GT(poses_.size(), 40u);
-  for (const Pose& p : poses_) {
+  for (const PosedGt& p : poses_) {
     const PinholeCamera cam = PinholeCamera::FromK(p.K, kW, kH);
-    const RenderResult ref =
-        ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam,
-                    RenderOptions{.restrict_to_box = false, .packets = false});
-    const RenderResult boxed =
-        ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam);
-    const RenderResult par = ren_.Render(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t,
-                                         cam, RenderOptions{.parallel = true});
+    const RenderResult ref = ren_.Render(p.gt.obj_id, p.gt.cam_from_model, cam,
+                                         RenderOptions{.restrict_to_box = false, .packets = false});
+    const RenderResult boxed = ren_.Render(p.gt.obj_id, p.gt.cam_from_model, cam);
+    const RenderResult par =
+        ren_.Render(p.gt.obj_id, p.gt.cam_from_model, cam, RenderOptions{.parallel = true});
     ASSERT_EQ(ref.depth.data, boxed.depth.data);
     ASSERT_EQ(ref.depth.data, par.depth.data);
     // The patch holds the same values for the cast box only.
-    const DepthPatch patch =
-        ren_.RenderPatch(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, cam);
+    const DepthPatch patch = ren_.RenderPatch(p.gt.obj_id, p.gt.cam_from_model, cam);
     EXPECT_EQ(patch.box.x0, boxed.cast_box.x0);
     EXPECT_EQ(patch.box.y1, boxed.cast_box.y1);
     EXPECT_EQ(patch.depth.data.size(), static_cast<size_t>(boxed.cast_box.area()));
@@ -281,9 +275,8 @@ TEST_F(IcmiRenderTest, BoxRestrictionPacketsAndThreadsDoNotChangeTheImage) {
 
 TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
   std::vector<DepthImage> serial;
-  for (const Pose& p : poses_) {
-    serial.push_back(
-        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, p.K, kW, kH));
+  for (const PosedGt& p : poses_) {
+    serial.push_back(ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH));
   }
   std::vector<DepthImage> threaded(poses_.size());
   std::vector<std::thread> threads;
@@ -291,9 +284,9 @@ TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
   for (int k = 0; k < num_threads; ++k) {
     threads.emplace_back([&, k] {
       for (size_t i = k; i < poses_.size(); i += num_threads) {
-        const Pose& p = poses_[i];
-        threaded[i] = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t,
-                                       p.K, kW, kH, RenderOptions{.parallel = (i % 2 == 0)});
+        const PosedGt& p = poses_[i];
+        threaded[i] = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH,
+                                       RenderOptions{.parallel = (i % 2 == 0)});
       }
     });
   }
@@ -302,11 +295,10 @@ TEST_F(IcmiRenderTest, ConcurrentRendersAreDeterministic) {
 }
 
 TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
-  for (const Pose& p : poses_) {
-    const DepthImage img =
-        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R, p.gt.cam_from_model.t, p.K, kW, kH);
-    const DepthImage large = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model.R,
-                                              p.gt.cam_from_model.t, p.K, kW, kH, 3 * kW, 3 * kH);
+  for (const PosedGt& p : poses_) {
+    const DepthImage img = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH);
+    const DepthImage large =
+        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH, 3 * kW, 3 * kH);
     ASSERT_EQ(large.width, 3 * kW);
     ASSERT_EQ(large.height, 3 * kH);
     long in = 0, all = 0;
@@ -331,9 +323,9 @@ TEST(Renderer, TruncatedObjectCountsOutsideTheImageOnTheCanvas) {
   const Eigen::Matrix3d K = MakeK(572.0, 572.0, 319.5, 239.5);
   // Cube centre projects to u = 319.5 + 572 * 330 / 600 = 634.1: half outside the image.
   const Eigen::Vector3d t(330.0, 0.0, 600.0);
-  const DepthImage img = ren.RenderDepth(3, Eigen::Matrix3d::Identity(), t, K, kW, kH);
+  const DepthImage img = ren.RenderDepth(3, Pose{Eigen::Matrix3d::Identity(), t}, K, kW, kH);
   const DepthImage large =
-      ren.RenderDepth(3, Eigen::Matrix3d::Identity(), t, K, kW, kH, 3 * kW, 3 * kH);
+      ren.RenderDepth(3, Pose{Eigen::Matrix3d::Identity(), t}, K, kW, kH, 3 * kW, 3 * kH);
   long n_img = 0, n_large = 0;
   for (float v : img.data) n_img += v > 0.0f;
   for (float v : large.data) n_large += v > 0.0f;
@@ -350,21 +342,23 @@ TEST(Renderer, BehindCameraFallsBackToFullImageAndBadInputs) {
   const PinholeCamera cam = PinholeCamera::FromK(K, kW, kH);
   // Camera inside the cube: every ray hits the cube from inside (Z > 0 everywhere visible).
   const RenderResult inside =
-      ren.Render(3, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 10), cam);
+      ren.Render(3, Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 10)}, cam);
   EXPECT_EQ(inside.cast_box.area(), static_cast<long>(kW) * kH);
   EXPECT_EQ(inside.depth.at(320, 240), 60.0f);  // back face z = +50 at camera Z 60
   // Entirely behind the camera: nothing.
   const RenderResult behind =
-      ren.Render(3, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -500), cam);
+      ren.Render(3, Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -500)}, cam);
   EXPECT_TRUE(behind.hit_box.empty());
   for (float v : behind.depth.data) ASSERT_EQ(v, 0.0f);
   // NaN pose: empty image of the right size.
   const RenderResult nan =
-      ren.Render(3, Eigen::Matrix3d::Identity(),
-                 Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 600), cam);
+      ren.Render(3,
+                 Pose{Eigen::Matrix3d::Identity(),
+                      Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 600)},
+                 cam);
   ASSERT_EQ(nan.depth.data.size(), static_cast<size_t>(kW) * kH);
   for (float v : nan.depth.data) ASSERT_EQ(v, 0.0f);
-  EXPECT_THROW(ren.Render(99, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 600), cam),
+  EXPECT_THROW(ren.Render(99, Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 600)}, cam),
                std::out_of_range);
   ObjectModel bad = MakeCube(4, 1.0);
   bad.faces(0, 0) = 8;

@@ -56,8 +56,7 @@ Mask GoldenSilhouette(int* width, int* height) {
   *width = 640;
   *height = 480;
   return r
-      .Render(g.obj_id, g.cam_from_model.R, g.cam_from_model.t,
-              PinholeCamera::FromK(cam.at(2).K, *width, *height), ro)
+      .Render(g.obj_id, g.cam_from_model, PinholeCamera::FromK(cam.at(2).K, *width, *height), ro)
       .mask;
 }
 
@@ -187,7 +186,7 @@ TEST(Overlay, EstimateContoursInTheOverlay) {
     const Estimate& e = ests.at({oe.obj_id, oe.est_id});
     RenderOptions ro;
     ro.output_mask = true;
-    masks.push_back(r.Render(oe.obj_id, e.cam_from_model.R, e.cam_from_model.t, camera, ro).mask);
+    masks.push_back(r.Render(oe.obj_id, e.cam_from_model, camera, ro).mask);
   }
   const cv::Mat img = cv::imread(ov.file.string(), cv::IMREAD_COLOR);
   long magenta = 0, on_border = 0, border = 0, border_magenta = 0;

@@ -599,8 +599,8 @@ TEST(SynthDataset, MasksAndDepthAgreeWithTheGroundTruth) {
         const GtInfo& info = gi.at(im)[k];
         EXPECT_EQ(std::count(mv.data.begin(), mv.data.end(), 1), info.px_count_visib);
         const GtInstance& g = gt.at(im)[k];
-        const DepthImage r = renderer.RenderDepth(g.obj_id, g.cam_from_model.R, g.cam_from_model.t,
-                                                  cam.at(im).K, 640, 480);
+        const DepthImage r =
+            renderer.RenderDepth(g.obj_id, g.cam_from_model, cam.at(im).K, 640, 480);
         double sum = 0.0;
         long n = 0, mask_px = 0;
         for (size_t i = 0; i < r.data.size(); ++i) {
