@@ -1,8 +1,8 @@
 // The pose-estimation runner interface, the registry of runners by name and the plugin entry
 // point (`bopeval run --runner NAME [--plugin lib.so]`).
 //
-// Everything a plugin needs is in this header, dataset/results_csv.h and dataset/detections.h
-// (their structs; a plugin calls none of their functions): a plugin
+// Everything a plugin needs is in this header, dataset/results_csv.h, dataset/detections.h and
+// core/pose.h (their structs; a plugin calls none of their functions): a plugin
 // built against it links nothing of bopeval. A plugin is a shared library that exports
 //   extern "C" int bopeval_runner_abi_version();          // returns kRunnerAbiVersion
 //   extern "C" void bopeval_register_runners(bopeval::RunnerRegistry* registry);
@@ -25,7 +25,8 @@
 
 namespace bopeval {
 
-// 2: Detection is dataset/detections.h's (with the optional segmentation).
+// 2: Detection is dataset/detections.h's (with the optional segmentation); Estimate holds its
+// pose as a core/pose.h Pose cam_from_model (was R, t).
 inline constexpr int kRunnerAbiVersion = 2;
 
 // What a runner is configured from (once, before any image).
@@ -52,7 +53,7 @@ struct ImageRequest {
 };
 
 struct ImageResult {
-  // cam_from_model poses; scene_id / im_id / time are set by the driver.
+  // One per detection (Estimate::cam_from_model); scene_id / im_id / time are set by the driver.
   std::vector<Estimate> estimates;
   // Seconds for this image (bop_toolkit's per-image time), written to every row of the image;
   // negative = unknown (-1 in the CSV); empty: the driver uses the wall time of Run().

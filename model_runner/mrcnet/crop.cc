@@ -37,15 +37,16 @@ CropGeometry MakeCropGeometry(const CropBox& box, const Eigen::Matrix3d& K, int 
   CropGeometry g;
   g.rotation = k;
   g.side = box.side;
-  g.Rz = InplaneRotation(k);
-  g.T_rot = K * g.Rz * K.inverse();
-  const Eigen::Vector3d c = g.T_rot * Eigen::Vector3d(box.centre.x(), box.centre.y(), 1.0);
+  g.rotated_cam_from_cam = InplaneRotation(k);
+  g.rotated_image_from_image = K * g.rotated_cam_from_cam * K.inverse();
+  const Eigen::Vector3d c =
+      g.rotated_image_from_image * Eigen::Vector3d(box.centre.x(), box.centre.y(), 1.0);
   g.rotated_centre = c.head<2>() / c.z();
   const double r = crop_size / box.side;
-  g.T_img2roi << r, 0, -r * (g.rotated_centre.x() - box.side / 2), 0, r,
+  g.crop_from_rotated_image << r, 0, -r * (g.rotated_centre.x() - box.side / 2), 0, r,
       -r * (g.rotated_centre.y() - box.side / 2), 0, 0, 1;
-  g.crop_from_image = (g.T_img2roi * g.T_rot).topRows<2>();
-  g.K_roi = g.T_img2roi * K;
+  g.crop_from_image = (g.crop_from_rotated_image * g.rotated_image_from_image).topRows<2>();
+  g.K_roi = g.crop_from_rotated_image * K;
   return g;
 }
 

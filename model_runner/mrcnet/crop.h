@@ -28,15 +28,22 @@ CropBox MakeCropBox(const std::array<double, 4>& bbox_xywh, int image_width, int
 // Rz of TTA rotation k (theta = k pi / 2), with float32 entries as in the official code.
 Eigen::Matrix3d InplaneRotation(int k);
 
-// Everything one (rotated) crop needs.
+// Everything one (rotated) crop needs. Transforms are named b_from_a (maps frame a to frame b,
+// core/pose.h); the image ones act on homogeneous pixel coordinates (x, y, 1).
 struct CropGeometry {
-  int rotation = 0;                                          // TTA index k
-  Eigen::Matrix3d Rz = Eigen::Matrix3d::Identity();          // rotated_cam_from_cam
-  Eigen::Matrix3d T_rot = Eigen::Matrix3d::Identity();       // K Rz K^-1 (image -> rotated image)
-  Eigen::Vector2d rotated_centre = Eigen::Vector2d::Zero();  // c' = T_rot (c, 1)
-  Eigen::Matrix3d T_img2roi = Eigen::Matrix3d::Identity();   // rotated image -> crop pixels
-  Eigen::Matrix<double, 2, 3> crop_from_image;               // M = (T_img2roi T_rot) top rows
-  Eigen::Matrix3d K_roi = Eigen::Matrix3d::Identity();       // T_img2roi K
+  int rotation = 0;  // TTA index k
+  // Rz: the virtual camera of crop k is the real one turned about its optical axis.
+  Eigen::Matrix3d rotated_cam_from_cam = Eigen::Matrix3d::Identity();
+  // T_rot = K Rz K^-1.
+  Eigen::Matrix3d rotated_image_from_image = Eigen::Matrix3d::Identity();
+  // c' = rotated_image_from_image (c, 1).
+  Eigen::Vector2d rotated_centre = Eigen::Vector2d::Zero();
+  // T_img2roi: scale and shift of the rotated image into the crop (pixels).
+  Eigen::Matrix3d crop_from_rotated_image = Eigen::Matrix3d::Identity();
+  // M = (crop_from_rotated_image rotated_image_from_image), top rows.
+  Eigen::Matrix<double, 2, 3> crop_from_image;
+  // crop_from_rotated_image K: the intrinsics of the crop (of the rotated camera).
+  Eigen::Matrix3d K_roi = Eigen::Matrix3d::Identity();
   double side = 0.0;
 };
 

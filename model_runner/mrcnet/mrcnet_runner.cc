@@ -153,7 +153,8 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     std::vector<float> crop = WarpCropChw(bgr, g.crop_from_image, S);
     float* dst = &img4[k * 4 * plane];
     for (size_t i = 0; i < 3 * plane; ++i) dst[i] = crop[i] / 255.0f;
-    tr.box_rect = BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.Rz), 0.125, S);
+    tr.box_rect =
+        BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.rotated_cam_from_cam), 0.125, S);
     const std::vector<float> map = RasterizeBoxMap(tr.box_rect, S);
     std::copy(map.begin(), map.end(), dst + 3 * plane);
     for (int c = 0; c < 4; ++c) {
@@ -186,11 +187,12 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
       tr.z_logits.assign(z, z + Zb);
       tr.xy_logits.assign(xy, xy + XYb);
     }
-    tr.R0 = grid_->Rotation(tr.rot_bin);
     const Eigen::Vector2d cell = XyCellCentre(tr.xy_cell, info.xy_cells);
     tr.tau0 = {cell.x(), cell.y(), DepthBinCentre(tr.z_bin, info.depth_range, Zb)};
-    tr.t0 = DecodeSite(tr.tau0, tr.K_roi, S);
-    const ShadedRender r = renderer_.Render(det.obj_id, {tr.R0, tr.t0}, tr.K_roi, S);
+    Pose& classified = tr.rotated_cam_from_model_classified;
+    classified.R = grid_->Rotation(tr.rot_bin);
+    classified.t = DecodeSite(tr.tau0, tr.K_roi, S);
+    const ShadedRender r = renderer_.Render(det.obj_id, classified, tr.K_roi, S);
     tr.render_rect = BoxMapFromSilhouette(r.mask, S, 0.125);
     const std::vector<float> map = RasterizeBoxMap(tr.render_rect, S);
     float* dst = &render4[k * 4 * plane];
@@ -202,7 +204,8 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
       tr.render_sum += r.grey[i];
       tr.render_pixels += r.mask[i];
     }
-    tr.fov2 = {tr.t0.x() / tr.t0.z(), tr.t0.y() / tr.t0.z(), box.side / K(0, 0)};
+    const Eigen::Vector3d& t0 = classified.t;
+    tr.fov2 = {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
     for (int c = 0; c < 3; ++c) fov2[k * 3 + c] = static_cast<float>(tr.fov2[c]);
   }
   const auto t_render = Clock::now();
@@ -214,18 +217,20 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     for (int c = 0; c < 6; ++c) tr.rot6d[c] = s2.rot6d[k * 6 + c];
     tr.z_res = s2.z_res[k];
     tr.xy_res = {s2.xy_res[k * 2], s2.xy_res[k * 2 + 1]};
-    tr.R = ComposeResidualRotation(Rotation6dToMatrix(tr.rot6d), tr.R0);
     const Eigen::Vector3d tau = tr.tau0 + Eigen::Vector3d(tr.xy_res.x(), tr.xy_res.y(), tr.z_res);
-    tr.t = DecodeSite(tau, tr.K_roi, S);
-    UndoInplaneRotation(geos[k].Rz, &tr.R, &tr.t);
+    const Pose rotated_cam_from_model{
+        ComposeResidualRotation(Rotation6dToMatrix(tr.rot6d),
+                                tr.rotated_cam_from_model_classified.R),
+        DecodeSite(tau, tr.K_roi, S)};
+    tr.cam_from_model = UndoInplaneRotation(geos[k].rotated_cam_from_cam, rotated_cam_from_model);
   }
   // TTA selection on raw logits, first crop on ties.
   for (int k = 1; k < n; ++k) {
     if (res.crops[k].rot_max > res.crops[res.rot_crop].rot_max) res.rot_crop = k;
     if (res.crops[k].z_max > res.crops[res.trans_crop].z_max) res.trans_crop = k;
   }
-  res.R = res.crops[res.rot_crop].R;
-  res.t = res.crops[res.trans_crop].t;
+  res.cam_from_model = {res.crops[res.rot_crop].cam_from_model.R,
+                        res.crops[res.trans_crop].cam_from_model.t};
   const auto t_end = Clock::now();
   res.preprocess_s = Seconds(t_start, t_pre);
   res.stage1_s = Seconds(t_pre, t_s1);
@@ -247,8 +252,7 @@ ImageResult MrcNetRunner::Run(const ImageRequest& request) {
     e.im_id = request.im_id;
     e.obj_id = d.obj_id;
     e.score = d.score;
-    e.cam_from_model.R = r.R;
-    e.cam_from_model.t = r.t;
+    e.cam_from_model = r.cam_from_model;
     out.estimates.push_back(e);
     time += r.total_s;
   }

@@ -15,6 +15,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/pose.h"
 #include "model_runner/mrcnet/crop.h"
 #include "model_runner/mrcnet/mrcnet_model.h"
 #include "model_runner/mrcnet/shaded_render.h"
@@ -42,9 +43,10 @@ struct MrcNetCropTrace {
   std::vector<float> rot_logits, z_logits, xy_logits;
   int rot_bin = 0, z_bin = 0, xy_cell = 0;
   double rot_max = 0, z_max = 0;
-  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();  // bin rotation (rotated camera)
   Eigen::Vector3d tau0 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d t0 = Eigen::Vector3d::Zero();  // classified translation (rotated camera)
+  // The classified pose in the rotated camera: R = the bin rotation R0, t = the classified
+  // translation t0 (decoded tau0).
+  Pose rotated_cam_from_model_classified;
   double render_sum = 0;
   int render_pixels = 0;
   BoxMapRect render_rect;
@@ -52,14 +54,12 @@ struct MrcNetCropTrace {
   std::array<double, 6> rot6d{};
   double z_res = 0;
   Eigen::Vector2d xy_res = Eigen::Vector2d::Zero();
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // refined, real camera (Rz undone)
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Pose cam_from_model;  // refined, real camera (Rz undone)
 };
 
 struct MrcNetDetectionResult {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_from_model
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // mm
-  int rot_crop = 0, trans_crop = 0;                 // crops the pose was taken from
+  Pose cam_from_model;               // R of crop rot_crop, t (mm) of crop trans_crop
+  int rot_crop = 0, trans_crop = 0;  // crops the pose was taken from
   std::vector<MrcNetCropTrace> crops;
   double preprocess_s = 0, stage1_s = 0, render_s = 0, stage2_s = 0, total_s = 0;
 };

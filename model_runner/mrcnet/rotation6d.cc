@@ -20,9 +20,10 @@ Eigen::Matrix3d ComposeResidualRotation(const Eigen::Matrix3d& delta_R, const Ei
   return delta_R * R0;
 }
 
-void UndoInplaneRotation(const Eigen::Matrix3d& Rz, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
-  if (R) *R = Rz.transpose() * *R;
-  if (t) *t = Rz.transpose() * *t;
+Pose UndoInplaneRotation(const Eigen::Matrix3d& rotated_cam_from_cam,
+                         const Pose& rotated_cam_from_model) {
+  return {rotated_cam_from_cam.transpose() * rotated_cam_from_model.R,
+          rotated_cam_from_cam.transpose() * rotated_cam_from_model.t};
 }
 
 }  // namespace bopeval

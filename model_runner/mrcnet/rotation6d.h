@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <array>
 
+#include "core/pose.h"
+
 namespace bopeval {
 
 // a = v[0:3], b = v[3:6]; x = a / |a|; z = (x cross b) / |x cross b|; y = z cross x;
@@ -15,8 +17,9 @@ Eigen::Matrix3d Rotation6dToMatrix(const std::array<double, 6>& v);
 // object origin; the translation is unaffected.
 Eigen::Matrix3d ComposeResidualRotation(const Eigen::Matrix3d& delta_R, const Eigen::Matrix3d& R0);
 
-// Pose in the rotated virtual camera of TTA crop k -> pose in the real camera: R <- Rz^T R,
-// t <- Rz^T t.
-void UndoInplaneRotation(const Eigen::Matrix3d& Rz, Eigen::Matrix3d* R, Eigen::Vector3d* t);
+// Pose in the rotated virtual camera of TTA crop k -> pose in the real camera (cam_from_model):
+// Rz^T R, Rz^T t with Rz = rotated_cam_from_cam.
+Pose UndoInplaneRotation(const Eigen::Matrix3d& rotated_cam_from_cam,
+                         const Pose& rotated_cam_from_model);
 
 }  // namespace bopeval

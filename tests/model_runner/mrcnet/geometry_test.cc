@@ -231,7 +231,7 @@ TEST(Crop, GeometryAndIntrinsics) {
   EXPECT_NEAR(cc.y(), 128, 1e-9);
   // Crop 1: T_rot = K Rz K^-1 fixes the principal point; the rotated centre maps to (128, 128).
   const CropGeometry g1 = MakeCropGeometry(b, K, 1);
-  const Eigen::Vector3d pp = g1.T_rot * Eigen::Vector3d(K(0, 2), K(1, 2), 1);
+  const Eigen::Vector3d pp = g1.rotated_image_from_image * Eigen::Vector3d(K(0, 2), K(1, 2), 1);
   EXPECT_NEAR(pp.x(), K(0, 2), 1e-9);
   EXPECT_NEAR(pp.y(), K(1, 2), 1e-9);
   const Eigen::Vector2d c1 = g1.crop_from_image * Eigen::Vector3d(b.centre.x(), b.centre.y(), 1);
@@ -241,7 +241,7 @@ TEST(Crop, GeometryAndIntrinsics) {
   const Eigen::Vector3d X(25, -14, 700);
   const Eigen::Vector3d x_img = K * X;
   const Eigen::Vector2d via_warp = g1.crop_from_image * (x_img / x_img.z());
-  const Eigen::Vector3d x_roi = g1.K_roi * (g1.Rz * X);
+  const Eigen::Vector3d x_roi = g1.K_roi * (g1.rotated_cam_from_cam * X);
   EXPECT_NEAR(via_warp.x(), x_roi.x() / x_roi.z(), 1e-3);  // fx != fy: shear ~ 1e-3 px
   EXPECT_NEAR(via_warp.y(), x_roi.y() / x_roi.z(), 1e-3);
   // fov: official = (c' - c) / f, training = (c' - pp) / f.
@@ -283,11 +283,11 @@ TEST(Rotation6d, ColumnsAndComposition) {
   // Left multiplication onto the bin rotation; undo the in-plane rotation with Rz^T.
   const Eigen::Matrix3d R0 = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
   EXPECT_LT((ComposeResidualRotation(R, R0) - E * R0).cwiseAbs().maxCoeff(), 1e-15);
-  Eigen::Matrix3d Rc = InplaneRotation(1) * R0;
-  Eigen::Vector3d t = InplaneRotation(1) * Eigen::Vector3d(1, 2, 3);
-  UndoInplaneRotation(InplaneRotation(1), &Rc, &t);
-  EXPECT_LT((Rc - R0).cwiseAbs().maxCoeff(), 1e-7);
-  EXPECT_LT((t - Eigen::Vector3d(1, 2, 3)).norm(), 1e-6);
+  const Pose rotated_cam_from_model{InplaneRotation(1) * R0,
+                                    InplaneRotation(1) * Eigen::Vector3d(1, 2, 3)};
+  const Pose cam_from_model = UndoInplaneRotation(InplaneRotation(1), rotated_cam_from_model);
+  EXPECT_LT((cam_from_model.R - R0).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((cam_from_model.t - Eigen::Vector3d(1, 2, 3)).norm(), 1e-6);
 }
 
 }  // namespace

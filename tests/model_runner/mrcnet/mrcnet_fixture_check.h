@@ -91,8 +91,8 @@ inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
     EXPECT_EQ(t.rot_bin, e["rot_argmax"].get<int>());
     EXPECT_EQ(t.z_bin, e["z_argmax"].get<int>());
     EXPECT_EQ(t.xy_cell, e["xy_argmax"].get<int>());
-    EXPECT_LT((t.R0 - Mat3(e["R0"])).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((t.t0 - Vec3(e["t0"])).norm(), 1e-9);
+    EXPECT_LT((t.rotated_cam_from_model_classified.R - Mat3(e["R0"])).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((t.rotated_cam_from_model_classified.t - Vec3(e["t0"])).norm(), 1e-9);
     // Render: same silhouette box; pixel counts may differ only on exact edge rays.
     EXPECT_NEAR(t.render_pixels, e["render_pixels"].get<int>(), 2);
     EXPECT_NEAR(t.render_sum, e["render_sum"].get<double>(), 1.5);
@@ -109,13 +109,13 @@ inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
     EXPECT_NEAR(t.z_res, e["z_res"].get<double>(), 1e-6);
     EXPECT_NEAR(t.xy_res.x(), e["xy_res"][0].get<double>(), 1e-6);
     EXPECT_NEAR(t.xy_res.y(), e["xy_res"][1].get<double>(), 1e-6);
-    EXPECT_LT((t.R - Mat3(e["R"])).cwiseAbs().maxCoeff(), 1e-4);
-    EXPECT_LT((t.t - Vec3(e["t"])).cwiseAbs().maxCoeff(), 1e-3);
+    EXPECT_LT((t.cam_from_model.R - Mat3(e["R"])).cwiseAbs().maxCoeff(), 1e-4);
+    EXPECT_LT((t.cam_from_model.t - Vec3(e["t"])).cwiseAbs().maxCoeff(), 1e-3);
   }
   EXPECT_EQ(r.rot_crop, c["k_rot"].get<int>());
   EXPECT_EQ(r.trans_crop, c["k_trans"].get<int>());
-  const double dR = (r.R - Mat3(c["R"])).cwiseAbs().maxCoeff();
-  const double dt = (r.t - Vec3(c["t"])).cwiseAbs().maxCoeff();
+  const double dR = (r.cam_from_model.R - Mat3(c["R"])).cwiseAbs().maxCoeff();
+  const double dt = (r.cam_from_model.t - Vec3(c["t"])).cwiseAbs().maxCoeff();
   EXPECT_LT(dR, 1e-4);
   EXPECT_LT(dt, 1e-3);
   std::printf(
