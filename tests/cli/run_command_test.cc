@@ -38,8 +38,8 @@ TEST(RunCommand, MrcNetWritesBopCsv) {
     // The CSV holds shortest round-trip doubles: the runner's own error (TTA off), measured
     // max 6.98e-6 mm.
     for (int i = 0; i < 3; ++i) {
-      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
-      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 1.3e-5);
+      max_dt = std::max(max_dt, std::abs(e.cam_from_model.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(), 1.3e-5);
     }
   }
   std::printf("bopeval run vs PyTorch: max |dt| %.3g mm\n", max_dt);

@@ -169,7 +169,7 @@ TEST(Registry, LoadsPlugin) {
   ASSERT_EQ(s.estimates.size(), 2u);
   EXPECT_EQ(s.estimates[0].scene_id, 2);
   EXPECT_EQ(s.estimates[0].im_id, 3);
-  EXPECT_DOUBLE_EQ(s.estimates[1].t.z(), 500.0);
+  EXPECT_DOUBLE_EQ(s.estimates[1].cam_from_model.t.z(), 500.0);
   EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.25);
   EXPECT_DOUBLE_EQ(s.estimates[1].score, 0.75);
 }
@@ -201,7 +201,7 @@ TEST(CsvRunner, PassesThroughRowsOfDetectedImages) {
   const RunSummary s = RunPoseRunner(&runner, o);
   ASSERT_EQ(s.estimates.size(), 2u);  // image 7 has no detections
   EXPECT_EQ(runner.dropped_rows(), 1);
-  EXPECT_DOUBLE_EQ(s.estimates[0].t.z(), 800.0);
+  EXPECT_DOUBLE_EQ(s.estimates[0].cam_from_model.t.z(), 800.0);
   EXPECT_DOUBLE_EQ(s.estimates[1].time, 0.5);
   const std::vector<Estimate> back = ParseResultsCsv(ResultsCsvText(s.estimates), "x.csv");
   EXPECT_EQ(back.size(), 2u);
@@ -277,12 +277,12 @@ TEST(Driver, MrcNetEndToEnd) {
     if (!c["tta"].get<bool>()) continue;
     const Estimate& e = s.estimates[c["det_index"].get<int>()];
     for (int i = 0; i < 3; ++i) {
-      max_dt = std::max(max_dt, std::abs(e.t[i] - c["t"][i].get<double>()));
-      EXPECT_NEAR(e.t[i], c["t"][i].get<double>(), 3.5e-6);  // measured max 1.87e-6 mm
+      max_dt = std::max(max_dt, std::abs(e.cam_from_model.t[i] - c["t"][i].get<double>()));
+      EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(), 3.5e-6);  // measured max 1.87e-6 mm
     }
     for (int i = 0; i < 9; ++i) {
-      max_dR = std::max(max_dR, std::abs(e.R(i / 3, i % 3) - c["R"][i].get<double>()));
-      EXPECT_NEAR(e.R(i / 3, i % 3), c["R"][i].get<double>(), 9e-6);  // measured max 4.76e-6
+      max_dR = std::max(max_dR, std::abs(e.cam_from_model.R(i / 3, i % 3) - c["R"][i].get<double>()));
+      EXPECT_NEAR(e.cam_from_model.R(i / 3, i % 3), c["R"][i].get<double>(), 9e-6);  // measured max 4.76e-6
     }
   }
   std::printf("driver vs PyTorch: max |dt| %.3g mm, max |dR| %.3g\n", max_dt, max_dR);
