@@ -24,7 +24,7 @@ TEST(DatasetParams, Table) {
   const auto tless = GetDatasetParams("tless", "test", "");
   EXPECT_EQ(tless.SplitFolder(), "test_primesense");
   EXPECT_EQ(tless.im_width, 720);
-  // 640 / image width: 640/720, 640/1280, 640/1920 (../shared/specs/bop_protocol.md Appendix B).
+  // 640 / image width: 640/720, 640/1280, 640/1920 (data_specs/bop_protocol.md Appendix B).
   EXPECT_EQ(tless.MspdFactor(), 0.8888888888888888);
   EXPECT_EQ(GetDatasetParams("itodd", "test", "").MspdFactor(), 0.5);
   EXPECT_EQ(GetDatasetParams("itodd", "test", "").vsd_delta.value(), 5.0);

@@ -119,7 +119,7 @@ const std::filesystem::path kReal = std::filesystem::path(BOPEVAL_TEST_DATA) / "
 TEST(ResultsCsvReal, AcceptsRealSubmissionAndGtFiles) {
   // MegaPose+CNOS on LM-O: 1645 rows, 200 images, numpy mean time 39.737322992401126 (the
   // first time of each image in first-appearance order, averaged with a Python emulation of
-  // numpy's pairwise sum, ../shared/specs/bop_protocol.md §1.8 and §5.6).
+  // numpy's pairwise sum, data_specs/bop_protocol.md §1.8 and §5.6).
   const auto mp = LoadResultsCsv(
       kReal / "cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv");
   EXPECT_EQ(mp.size(), 1645u);

@@ -87,7 +87,7 @@ void ExpectJsonNear(const Json& a, const Json& b, double tol, const std::string&
 // ---------------------------------------------------------------------------
 // Appendix B and small units.
 
-// ../shared/specs/bop_protocol.md Appendix B; by hand: F,T,T,F,T,F with N = 6 has interpolated
+// data_specs/bop_protocol.md Appendix B; by hand: F,T,T,F,T,F with N = 6 has interpolated
 // precision 2/3 for r <= 2/6 (34 of the 101 points) and 3/5 for r <= 3/6 (17 more), so
 // AP = (34 * 2/3 + 17 * 3/5) / 101; T,F,T with N = 4 gives (26 * 1 + 26 * 2/3) / 101. Both
 // reproduced bit for bit by a Python emulation of numpy's pairwise mean.

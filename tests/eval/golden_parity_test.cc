@@ -1,5 +1,5 @@
-// Parity with bop_toolkit on the golden case (tests/data/golden, copied from
-// ../shared/golden): its error files, matches, scores and scores_bop19.json.
+// Parity with bop_toolkit on the golden case (tests/data/golden, a copy of the project's
+// shared golden case): its error files, matches, scores and scores_bop19.json.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 

@@ -30,7 +30,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using test_support::TempDir;
 
-// ../shared/specs/bop_protocol.md Appendix B (VOCap, §7.2), hand-checkable.
+// data_specs/bop_protocol.md Appendix B (VOCap, §7.2), hand-checkable.
 TEST(Vocap, AppendixBVectors) {
   const VocapResult a = VocapAuc({0.01, 0.01, 0.05, kInf});
   EXPECT_EQ(a.auc, 0.7000000000000001);  // the tie at 0.01 adds 0.01 * 0.25
