@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nanoflann.hpp>
 
 #include "core/numeric.h"
 
@@ -87,41 +86,15 @@ double Add(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const 
   return NumpyMean(d);
 }
 
-namespace {
-
-struct PointCloudAdaptor {
-  const Points3& pts;
-  size_t kdtree_get_point_count() const { return static_cast<size_t>(pts.cols()); }
-  double kdtree_get_pt(size_t idx, size_t dim) const {
-    return pts(static_cast<Eigen::Index>(dim), static_cast<Eigen::Index>(idx));
-  }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox&) const {
-    return false;
-  }
-};
-
-}  // namespace
-
 double Adi(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts) {
   const Points3 pe = cam_from_model_est * pts;
   const Points3 pg = cam_from_model_gt * pts;
-  PointCloudAdaptor adaptor{pe};
-  using Tree =
-      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloudAdaptor>,
-                                          PointCloudAdaptor, 3>;
-  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  tree.buildIndex();
+  const ModelNnIndex index(pe);  // the same k-d tree as the per-model one, over pe
   std::vector<double> d(pts.cols());
   for (Eigen::Index i = 0; i < pg.cols(); ++i) {
-    const double q[3] = {pg(0, i), pg(1, i), pg(2, i)};
-    size_t idx = 0;
-    double dist_sq = 0;
-    nanoflann::KNNResultSet<double> rs(1);
-    rs.init(&idx, &dist_sq);
-    tree.findNeighbors(rs, q, nanoflann::SearchParams(10));
+    const Eigen::Index nearest = index.Nearest(pg.col(i));
     // Distance recomputed from the coordinates, as cKDTree reports it.
-    d[i] = (pg.col(i) - pe.col(static_cast<Eigen::Index>(idx))).norm();
+    d[i] = (pg.col(i) - pe.col(nearest)).norm();
   }
   return NumpyMean(d);
 }
