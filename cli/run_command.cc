@@ -18,14 +18,10 @@
 namespace bopeval {
 namespace {
 
+// The command line's values; the runner's part is bound into a RunOptions directly.
 struct RunArgs {
+  RunOptions run;  // datasets_path, dataset, split, split_type, detections, model, options
   std::string runner;
-  std::string datasets_path;
-  std::string dataset;
-  std::string split = "test";
-  std::string split_type;
-  std::string detections;
-  std::string model;
   std::string tta = "on";
   std::string out;  // default: <runner>[-ttaoff]_<dataset>-<split>.csv
   bool eval = false;
@@ -33,7 +29,6 @@ struct RunArgs {
   std::string errors = "vsd,mssd,mspd";
   std::vector<std::string> plugins;
   std::vector<std::string> options;  // key=value
-  bool skip_other_objects = false;
 };
 
 class RunCommand : public Command {
@@ -43,19 +38,19 @@ class RunCommand : public Command {
                 "Run a pose estimator (csv, command, mrcnet or a plugin's) on detections -> CSV") {
     app_->add_option("--runner", a_.runner, "Runner name: csv, command, mrcnet, or a plugin's")
         ->required();
-    app_->add_option("--datasets-path", a_.datasets_path, "Folder holding the BOP datasets")
+    app_->add_option("--datasets-path", a_.run.datasets_path, "Folder holding the BOP datasets")
         ->required()
         ->check(CLI::ExistingDirectory);
-    app_->add_option("--dataset", a_.dataset, "BOP dataset name (lmo, tless, ycbv, itodd, ...)")
+    app_->add_option("--dataset", a_.run.dataset, "BOP dataset name (lmo, tless, ycbv, itodd, ...)")
         ->required();
-    app_->add_option("--split", a_.split, "Split")->capture_default_str();
-    app_->add_option("--split-type", a_.split_type, "Split type override (e.g. primesense)");
+    app_->add_option("--split", a_.run.split, "Split")->capture_default_str();
+    app_->add_option("--split-type", a_.run.split_type, "Split type override (e.g. primesense)");
     app_->add_option(
-            "--detections", a_.detections,
+            "--detections", a_.run.detections,
             "BOP'22 default detections JSON (scene_id, image_id, category_id, score, bbox)")
         ->required()
         ->check(CLI::ExistingFile);
-    app_->add_option("--model", a_.model,
+    app_->add_option("--model", a_.run.model,
                      "Runner model: mrcnet = export folder (model.json), csv = predictions CSV");
     app_->add_option("--tta", a_.tta, "Test-time augmentation (4 in-plane rotations): on|off")
         ->check(CLI::IsMember({"on", "off"}))
@@ -69,7 +64,7 @@ class RunCommand : public Command {
         ->check(CLI::ExistingFile);
     app_->add_option("--option", a_.options, "Runner option key=value, repeatable");
     AddThreadsAndQuiet();
-    app_->add_flag("--skip-other-objects", a_.skip_other_objects,
+    app_->add_flag("--skip-other-objects", a_.run.skip_other_objects,
                    "Drop detections of objects that are not the dataset's (official MRC-Net "
                    "behaviour; default: error)");
   }
@@ -80,17 +75,10 @@ class RunCommand : public Command {
     RegisterBuiltinRunners(&registry);
     for (const std::string& p : a_.plugins) LoadRunnerPlugin(p, &registry);
 
-    RunOptions o;
-    o.datasets_path = a_.datasets_path;
-    o.dataset = a_.dataset;
-    o.split = a_.split;
-    o.split_type = a_.split_type;
-    o.detections = a_.detections;
-    o.model = a_.model;
+    RunOptions o = a_.run;
     o.tta = a_.tta == "on";
     o.threads = threads_;
     o.quiet = quiet_;
-    o.skip_other_objects = a_.skip_other_objects;
     for (const std::string& kv : a_.options) {
       const size_t eq = kv.find('=');
       if (eq == std::string::npos || eq == 0)
@@ -102,7 +90,7 @@ class RunCommand : public Command {
 
     std::filesystem::path out = a_.out;
     if (out.empty())
-      out = fmt::format("{}{}_{}-{}.csv", a_.runner, o.tta ? "" : "-ttaoff", a_.dataset, a_.split);
+      out = fmt::format("{}{}_{}-{}.csv", a_.runner, o.tta ? "" : "-ttaoff", o.dataset, o.split);
     WriteFileAtomic(out, ResultsCsvText(s.estimates));
     if (!quiet_ && s.skipped_detections > 0)
       std::fprintf(stderr, "run: skipped %d detections of other objects\n", s.skipped_detections);
@@ -111,11 +99,11 @@ class RunCommand : public Command {
                 s.num_images ? s.total_time_s / s.num_images : 0.0);
     if (a_.eval) {
       EvalOptions eo;
-      eo.input.datasets_path = a_.datasets_path;
+      eo.input.datasets_path = o.datasets_path;
       eo.out_dir = a_.eval_out;
       eo.errors = ParseErrorTypes(a_.errors);
       eo.quiet = quiet_;
-      if (!a_.split_type.empty()) eo.input.overrides.split_type = a_.split_type;
+      if (!o.split_type.empty()) eo.input.overrides.split_type = o.split_type;
       PrintEvalSummary(RunEval(out, eo));
     }
     return 0;

@@ -1,15 +1,18 @@
-// Test helpers shared by the test binaries: a self-removing temporary folder and a shell
-// command runner that captures exit code, stdout and stderr.
+// Test helpers shared by the test binaries: a self-removing temporary folder, a shell
+// command runner that captures exit code, stdout and stderr, and a gzip file reader (the
+// binaries that call it link ZLIB::ZLIB).
 #pragma once
 
 #include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <array>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -68,6 +71,18 @@ inline CommandResult RunCommand(const std::string& command_line) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.err = ReadFileText(err_file);
   return r;
+}
+
+// The decompressed text of a gzip file (compressed test data in tests/data).
+inline std::string ReadGzFile(const std::filesystem::path& p) {
+  gzFile f = gzopen(p.c_str(), "rb");
+  if (!f) throw std::runtime_error("cannot open " + p.string());
+  std::string out;
+  char buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof(buf))) > 0) out.append(buf, n);
+  gzclose(f);
+  return out;
 }
 
 }  // namespace bopeval::test_support

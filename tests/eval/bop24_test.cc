@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <filesystem>
@@ -30,17 +29,6 @@ const fs::path kSlice = kData / "ycbv_slice";
 
 using test_support::TempDir;
 
-std::string ReadGz(const fs::path& p) {
-  gzFile f = gzopen(p.c_str(), "rb");
-  if (!f) throw std::runtime_error("cannot open " + p.string());
-  std::string out;
-  char buf[1 << 16];
-  int n;
-  while ((n = gzread(f, buf, sizeof(buf))) > 0) out.append(buf, n);
-  gzclose(f);
-  return out;
-}
-
 std::string ReadText(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(f), {});
@@ -49,7 +37,7 @@ std::string ReadText(const fs::path& p) {
 // Golden file text: plain, or <name>.gz.
 std::string Golden(const fs::path& p) {
   if (fs::exists(p)) return ReadText(p);
-  return ReadGz(p.string() + ".gz");
+  return test_support::ReadGzFile(p.string() + ".gz");
 }
 
 // Recursive comparison of two JSON values: numbers to `tol` (relative above 1),
@@ -154,10 +142,10 @@ class LmoGolden : public ::testing::Test {
     for (const char* sig : {"error=mssd_ntop=0", "error=mspd_ntop=0", "error=ad_ntop=0"}) {
       fs::create_directories(in / sig);
       std::ofstream(in / sig / "errors_000002.json")
-          << ReadGz(kLmoRef / sig / "errors_000002.json.gz");
+          << test_support::ReadGzFile(kLmoRef / sig / "errors_000002.json.gz");
     }
-    std::ofstream(*dir_ / "gt.json")
-        << ReadGz(kLmoRef / "error=mssd_ntop=0/matches_th=0.050_min-visib=0.100.json.gz");
+    std::ofstream(*dir_ / "gt.json") << test_support::ReadGzFile(
+        kLmoRef / "error=mssd_ntop=0/matches_th=0.050_min-visib=0.100.json.gz");
     Bop24Options o;
     o.input.datasets_path = kLmo / "datasets";
     o.errors = Bop24PoseDetrErrors();
@@ -435,7 +423,7 @@ TEST(RunBop24, YcbvSliceSmoke) {
   o.out_dir = dir;
   o.input.targets_filename = "test_targets_bop19.json";
   o.input.overrides.obj_ids = std::vector<int>{1};  // the slice has obj 1's model only
-  o.errors = Bop24PoseDetrErrors();           // mssd, mssd_mm, mspd, ad, ad_mm
+  o.errors = Bop24PoseDetrErrors();                 // mssd, mssd_mm, mspd, ad, ad_mm
   o.quiet = true;
   const Bop24Summary s = RunBop24(kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv", o);
   ASSERT_EQ(s.types.size(), 5u);

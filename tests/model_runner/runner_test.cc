@@ -1,7 +1,6 @@
 // Runner API: detections reader, registry, plugin loading, the csv and command runners and the
 // driver (on the MRC-Net fixture's tiny LM-O dataset).
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -58,22 +57,10 @@ TEST(Detections, ReadsFixture) {
   EXPECT_EQ(d[1].index, 1);
 }
 
-// The text of a gzip file.
-std::string ReadGz(const fs::path& p) {
-  gzFile f = gzopen(p.c_str(), "rb");
-  if (!f) throw std::runtime_error("cannot open " + p.string());
-  std::string out;
-  char buf[1 << 16];
-  int n;
-  while ((n = gzread(f, buf, sizeof(buf))) > 0) out.append(buf, n);
-  gzclose(f);
-  return out;
-}
-
 TEST(Detections, ReadsRealLmoFile) {
   const test_support::TempDir tmp("lmo_detections");
   const fs::path file = tmp / "challenge2022-524061_lmo-test.json";
-  WriteFileAtomic(file, ReadGz(kLmoDetectionsGz));
+  WriteFileAtomic(file, test_support::ReadGzFile(kLmoDetectionsGz));
   const auto d = LoadDetections(file);
   ASSERT_EQ(d.size(), 4572u);
   EXPECT_EQ(d[0].scene_id, 2);
@@ -278,11 +265,14 @@ TEST(Driver, MrcNetEndToEnd) {
     const Estimate& e = s.estimates[c["det_index"].get<int>()];
     for (int i = 0; i < 3; ++i) {
       max_dt = std::max(max_dt, std::abs(e.cam_from_model.t[i] - c["t"][i].get<double>()));
-      EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(), 3.5e-6);  // measured max 1.87e-6 mm
+      EXPECT_NEAR(e.cam_from_model.t[i], c["t"][i].get<double>(),
+                  3.5e-6);  // measured max 1.87e-6 mm
     }
     for (int i = 0; i < 9; ++i) {
-      max_dR = std::max(max_dR, std::abs(e.cam_from_model.R(i / 3, i % 3) - c["R"][i].get<double>()));
-      EXPECT_NEAR(e.cam_from_model.R(i / 3, i % 3), c["R"][i].get<double>(), 9e-6);  // measured max 4.76e-6
+      max_dR =
+          std::max(max_dR, std::abs(e.cam_from_model.R(i / 3, i % 3) - c["R"][i].get<double>()));
+      EXPECT_NEAR(e.cam_from_model.R(i / 3, i % 3), c["R"][i].get<double>(),
+                  9e-6);  // measured max 4.76e-6
     }
   }
   std::printf("driver vs PyTorch: max |dt| %.3g mm, max |dR| %.3g\n", max_dt, max_dR);
