@@ -160,7 +160,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
           break;
         }
         case ErrorType::kMssd:
-          ge.values = {CentersFarApart(t_e, t_g, info.diameter)
+          ge.values = {opt.precheck && CentersFarApart(t_e, t_g, info.diameter)
                            ? inf
                            : Mssd(cam_from_model_est, cam_from_model_gt, pts(),
                                   data.symmetries.at(j.obj_id))};
@@ -177,7 +177,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
             const auto& s = data.params.symmetric_obj_ids;
             sym = std::find(s.begin(), s.end(), j.obj_id) != s.end();
           }
-          if (CentersFarApart(t_e, t_g, info.diameter)) {
+          if (opt.precheck && CentersFarApart(t_e, t_g, info.diameter)) {
             ge.values = {inf};
           } else {
             ge.values = {

@@ -16,6 +16,9 @@ struct ErrorsOptions {
   bool vsd_normalized_by_diameter = true;
   std::optional<double> vsd_delta;     // default: the dataset's delta
   const Renderer* renderer = nullptr;  // required for VSD
+  // bop_toolkit's precheck: mssd, ad, add and adi are +inf when ||t_e - t_g|| >= diameter.
+  // false computes them anyway (the paper metrics' VOCap AUC runs up to 10 cm).
+  bool precheck = true;
   bool quiet = false;
 };
 

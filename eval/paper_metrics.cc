@@ -1,7 +1,6 @@
 #include "eval/paper_metrics.h"
 
 #include <fmt/format.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +12,6 @@
 
 #include "core/input_error.h"
 #include "core/numeric.h"
-#include "core/progress.h"
 #include "eval/error_records.h"
 #include "eval/errors_stage.h"
 #include "eval/scores_stage.h"
@@ -42,42 +40,45 @@ struct EstErrors {
 };
 
 // Per target the top inst_count estimates (stable by score), in bop_toolkit's
-// processing order (as ComputeErrors with n_top = -1); ADD and ADI against
+// processing order: the errors stage's add and adi (ComputeErrors, n_top = -1) against
 // every GT of the object, without the precheck (the flag records it).
 std::vector<EstErrors> ComputeRawErrors(const DatasetData& data, const ResultsData& results,
                                         bool quiet) {
-  const std::vector<ErrorJob> jobs = ListErrorJobs(data, results, -1);
-  std::vector<EstErrors> out(jobs.size());
-  Progress progress("paper add/adi", static_cast<long>(jobs.size()), quiet);
-  tbb::parallel_for(size_t(0), jobs.size(), [&](size_t ji) {
-    const ErrorJob& j = jobs[ji];
-    const Estimate& est = results.estimates[j.est_index];
-    const SceneData& sd = data.scenes.at(j.scene_id);
-    const auto& im_gt = sd.gt.at(j.im_id);
-    const auto& im_info = sd.gt_info.at(j.im_id);
-    const double diameter = data.models_info.at(j.obj_id).diameter;
-    const Points3& pts = data.models.at(j.obj_id).vertices;
-    EstErrors e;
-    e.scene_id = j.scene_id;
-    e.im_id = j.im_id;
-    e.obj_id = j.obj_id;
-    e.est_id = j.est_id;
-    e.score = est.score;
-    for (int gt_id = 0; gt_id < static_cast<int>(im_gt.size()); ++gt_id) {
-      const GtInstance& gt = im_gt[gt_id];
-      if (gt.obj_id != j.obj_id) continue;
-      PairErrors p;
-      p.gt_id = gt_id;
-      p.visib_fract = im_info[gt_id].visib_fract;
-      p.add = Add(est.cam_from_model, gt.cam_from_model, pts);
-      p.adi = Adi(est.cam_from_model, gt.cam_from_model, pts);
-      p.far = CentersFarApart(est.cam_from_model.t, gt.cam_from_model.t, diameter);
-      e.pairs.push_back(p);
+  ErrorsOptions eo;
+  eo.n_top = -1;
+  eo.precheck = false;
+  eo.quiet = quiet;
+  const ErrorSet add = ComputeErrors(data, results, ErrorType::kAdd, eo);
+  const ErrorSet adi = ComputeErrors(data, results, ErrorType::kAdi, eo);
+  std::vector<EstErrors> out;
+  for (int scene_id : add.scene_order) {
+    const SceneErrors& add_recs = add.scenes.at(scene_id);
+    const SceneErrors& adi_recs = adi.scenes.at(scene_id);
+    for (size_t k = 0; k < add_recs.size(); ++k) {
+      const ErrorRecord& ra = add_recs[k];
+      const ErrorRecord& ri = adi_recs[k];
+      const Estimate& est =
+          results.estimates[results.groups.at({ra.scene_id, ra.im_id, ra.obj_id}).at(ra.est_id)];
+      const auto& im_gt = data.scenes.at(ra.scene_id).gt.at(ra.im_id);
+      const double diameter = data.models_info.at(ra.obj_id).diameter;
+      EstErrors e;
+      e.scene_id = ra.scene_id;
+      e.im_id = ra.im_id;
+      e.obj_id = ra.obj_id;
+      e.est_id = ra.est_id;
+      e.score = ra.score;
+      for (size_t g = 0; g < ra.errors.size(); ++g) {
+        PairErrors p;
+        p.gt_id = ra.errors[g].gt_id;
+        p.visib_fract = ra.errors[g].visib_fract;
+        p.add = ra.errors[g].values.front();
+        p.adi = ri.errors[g].values.front();
+        p.far = CentersFarApart(est.cam_from_model.t, im_gt[p.gt_id].cam_from_model.t, diameter);
+        e.pairs.push_back(p);
+      }
+      out.push_back(std::move(e));
     }
-    out[ji] = std::move(e);
-    progress.Add();
-  });
-  progress.Finish();
+  }
   return out;
 }
 
