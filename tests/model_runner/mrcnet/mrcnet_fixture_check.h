@@ -47,10 +47,20 @@ struct Fixture {
   Eigen::Matrix3d K = Mat3(expected["K"]);
 };
 
+// Gates against PyTorch's outputs. The defaults are the OpenCV dnn backend's, at about 2x
+// the deviations measured on the fixture (all 8 cases): logits 4.6e-6, rot6d 4.6e-6, final
+// and per-crop R 2.3e-5, t 7.0e-6 mm.
+struct FixtureTolerances {
+  double logit = 1e-5;
+  double rot6d = 1e-5;
+  double R = 5e-5;
+  double t_mm = 1.5e-5;
+};
+
 // Runs one detection of expected.json through the runner and compares every crop and the
-// final pose with PyTorch's outputs (logits 1e-4, argmax bins, R 1e-4, t 1e-3 mm).
+// final pose with PyTorch's outputs (logits, argmax bins, residuals, R, t: `tol`).
 inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
-                      const std::string& label) {
+                      const std::string& label, const FixtureTolerances& tol = {}) {
   SCOPED_TRACE(label);
   const Detection& det = fx.dets[c["det_index"].get<int>()];
   const MrcNetDetectionResult r = runner.RunDetection(fx.image, fx.K, det, true);
@@ -76,7 +86,7 @@ inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
     EXPECT_EQ(t.box_rect.y1, e["box_rect"][3].get<int>());
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(t.fov[i], e["fov"][i].get<double>(), 1e-12);
     EXPECT_LT((t.K_roi - Mat3(e["K_roi"])).cwiseAbs().maxCoeff(), 1e-9);
-    // Stage 1: logits within 1e-4, identical argmax bins.
+    // Stage 1: logits within tol.logit, identical argmax bins.
     double max_diff = 0;
     const float* ref = &logits[k * row];
     for (int i = 0; i < Kb; ++i)
@@ -85,7 +95,7 @@ inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
       max_diff = std::max(max_diff, double(std::abs(t.z_logits[i] - ref[Kb + i])));
     for (int i = 0; i < 4096; ++i)
       max_diff = std::max(max_diff, double(std::abs(t.xy_logits[i] - ref[Kb + 1000 + i])));
-    EXPECT_LT(max_diff, 1e-4);
+    EXPECT_LT(max_diff, tol.logit);
     worst_logit = std::max(worst_logit, max_diff);
     worst_px = std::max(worst_px, std::abs(t.render_pixels - e["render_pixels"].get<int>()));
     EXPECT_EQ(t.rot_bin, e["rot_argmax"].get<int>());
@@ -103,21 +113,21 @@ inline void CheckCase(MrcNetRunner& runner, const Fixture& fx, const Json& c,
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(t.fov2[i], e["fov2"][i].get<double>(), 1e-12);
     // Stage 2 residuals and the refined pose of this crop.
     for (int i = 0; i < 6; ++i) {
-      EXPECT_NEAR(t.rot6d[i], e["rot6d"][i].get<double>(), 1e-5);
+      EXPECT_NEAR(t.rot6d[i], e["rot6d"][i].get<double>(), tol.rot6d);
       worst_res = std::max(worst_res, std::abs(t.rot6d[i] - e["rot6d"][i].get<double>()));
     }
     EXPECT_NEAR(t.z_res, e["z_res"].get<double>(), 1e-6);
     EXPECT_NEAR(t.xy_res.x(), e["xy_res"][0].get<double>(), 1e-6);
     EXPECT_NEAR(t.xy_res.y(), e["xy_res"][1].get<double>(), 1e-6);
-    EXPECT_LT((t.cam_from_model.R - Mat3(e["R"])).cwiseAbs().maxCoeff(), 1e-4);
-    EXPECT_LT((t.cam_from_model.t - Vec3(e["t"])).cwiseAbs().maxCoeff(), 1e-3);
+    EXPECT_LT((t.cam_from_model.R - Mat3(e["R"])).cwiseAbs().maxCoeff(), tol.R);
+    EXPECT_LT((t.cam_from_model.t - Vec3(e["t"])).cwiseAbs().maxCoeff(), tol.t_mm);
   }
   EXPECT_EQ(r.rot_crop, c["k_rot"].get<int>());
   EXPECT_EQ(r.trans_crop, c["k_trans"].get<int>());
   const double dR = (r.cam_from_model.R - Mat3(c["R"])).cwiseAbs().maxCoeff();
   const double dt = (r.cam_from_model.t - Vec3(c["t"])).cwiseAbs().maxCoeff();
-  EXPECT_LT(dR, 1e-4);
-  EXPECT_LT(dt, 1e-3);
+  EXPECT_LT(dR, tol.R);
+  EXPECT_LT(dt, tol.t_mm);
   std::printf(
       "[ %s ] crops %zu: max |d logit| %.2e, max |d rot6d| %.2e, render px diff %d, final "
       "|dR| %.2e, |dt| %.2e mm\n",

@@ -34,9 +34,16 @@ TEST(TorchBackend, MatchesPyTorch) {
     for (const Json& c : fx.expected["cases"]) {
       if (c["tta"].get<bool>() != tta) continue;
       if (!info.decoder_index.count(c["obj_id"].get<int>())) continue;
-      CheckCase(runner, fx, c,
-                "torch det " + std::to_string(c["det_index"].get<int>()) + " tta " +
-                    (tta ? "on" : "off"));
+      // libtorch's float32 kernels: the earlier, looser gates (not re-measured on this
+      // machine, which has no libtorch build).
+      FixtureTolerances tol;
+      tol.logit = 1e-4;
+      tol.R = 1e-4;
+      tol.t_mm = 1e-3;
+      CheckCase(
+          runner, fx, c,
+          "torch det " + std::to_string(c["det_index"].get<int>()) + " tta " + (tta ? "on" : "off"),
+          tol);
       ++checked;
     }
     EXPECT_GT(checked, 0);
