@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -233,7 +234,32 @@ std::string BopJsonText(const Json& content) {
   return out;
 }
 
+// Throws InputError when arrays/objects nest deeper than kMaxJsonDepth (outside strings):
+// the readers and RestoreNonFinite recurse, so a hostile file must not reach them.
+void CheckJsonDepth(const std::string& text, const std::string& source_name) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw InputError(source_name, LineOfByte(text, i + 1), "",
+                         fmt::format("JSON nested deeper than {} levels", kMaxJsonDepth));
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
 Json ParseJsonText(const std::string& text, const std::string& source_name) {
+  CheckJsonDepth(text, source_name);
   const std::string prepared = ReplaceNonFiniteTokens(text);
   Json j;
   try {
@@ -243,6 +269,12 @@ Json ParseJsonText(const std::string& text, const std::string& source_name) {
     const size_t p = msg.find("parse error");
     if (p != std::string::npos) msg = msg.substr(p);
     throw InputError(source_name, LineOfByte(prepared, e.byte), "", "malformed JSON: " + msg);
+  } catch (const nlohmann::json::exception& e) {
+    // e.g. out_of_range 406 for a number beyond the double range (1e999).
+    std::string msg = e.what();
+    const size_t p = msg.find("] ");
+    if (p != std::string::npos) msg = msg.substr(p + 2);
+    throw InputError(source_name, 0, "", "malformed JSON: " + msg);
   }
   RestoreNonFinite(j);
   return j;
@@ -287,7 +319,15 @@ double JsonNumber(const Json& j, const std::string& file, const std::string& fie
 }
 
 int JsonInt(const Json& j, const std::string& file, const std::string& field) {
-  if (j.is_number_integer()) return j.get<int>();
+  if (j.is_number_unsigned()) {
+    const auto v = j.get<std::uint64_t>();
+    if (v <= static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+      return static_cast<int>(v);
+  } else if (j.is_number_integer()) {
+    const auto v = j.get<std::int64_t>();
+    if (v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max())
+      return static_cast<int>(v);
+  }
   if (j.is_number_float()) {
     const double d = j.get<double>();
     if (std::floor(d) == d && std::abs(d) < 2e9) return static_cast<int>(d);

@@ -18,7 +18,9 @@ namespace bopeval {
 using Json = nlohmann::ordered_json;
 
 // Parses a JSON file; Infinity/-Infinity/NaN become doubles. Throws
-// InputError naming the file and line on a missing file or bad syntax.
+// InputError naming the file and line on a missing file, bad syntax, a number beyond the
+// double range or arrays/objects nested deeper than kMaxJsonDepth.
+inline constexpr int kMaxJsonDepth = 256;
 Json LoadJsonFile(const std::filesystem::path& path);
 Json ParseJsonText(const std::string& text, const std::string& source_name);
 

@@ -49,6 +49,42 @@ TEST(Json, MalformedJsonNamesFileAndLine) {
   }
 }
 
+TEST(Json, DeepNestingIsAnErrorNotACrash) {
+  // 2e5 levels overflowed the stack of the recursive readers (SIGSEGV) before the check.
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  try {
+    ParseJsonText(deep, "deep.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "deep.json");
+    EXPECT_NE(std::string(e.what()).find("nested deeper than 256 levels"), std::string::npos)
+        << e.what();
+  }
+  // Brackets inside strings do not count; 256 levels are accepted.
+  EXPECT_NO_THROW(ParseJsonText("[\"" + std::string(1000, '[') + "\"]", "s.json"));
+  EXPECT_NO_THROW(ParseJsonText(std::string(256, '[') + std::string(256, ']'), "ok.json"));
+  EXPECT_THROW(ParseJsonText(std::string(257, '[') + std::string(257, ']'), "no.json"), InputError);
+}
+
+TEST(Json, NumberBeyondTheDoubleRangeIsAnInputError) {
+  try {
+    ParseJsonText("{\"a\": 1e999}", "big.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "big.json");
+    EXPECT_NE(std::string(e.what()).find("1e999"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Json, IntegersOutsideTheIntRangeAreRejected) {
+  const Json j = ParseJsonText("[4294967297, -2147483649, 2147483647, -2147483648, 3.0]", "i");
+  EXPECT_THROW(JsonInt(j[0], "i", "[0]"), InputError);  // wrapped to 1 before
+  EXPECT_THROW(JsonInt(j[1], "i", "[1]"), InputError);
+  EXPECT_EQ(JsonInt(j[2], "i", "[2]"), 2147483647);
+  EXPECT_EQ(JsonInt(j[3], "i", "[3]"), -2147483648);
+  EXPECT_EQ(JsonInt(j[4], "i", "[4]"), 3);
+}
+
 TEST(Json, BopLayoutSortsIntKeysNumerically) {
   Json d = Json::object();
   d["10"] = 1.0;
