@@ -1,8 +1,10 @@
 #include "dataset/scene.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
@@ -53,6 +55,17 @@ SceneCamera LoadSceneCamera(const std::filesystem::path& path) {
     if (it->contains("cam_K") && it->contains("cam_model"))
       throw InputError(file, 0, ctx, "both cam_K and cam_model are present");
     cam.K = ReadMat3(JsonMember(*it, "cam_K", file, ctx), file, ctx + ".cam_K");
+    // A pinhole K: positive focal lengths, last row 0 0 1 (an all-zero K used to be scored).
+    if (!(cam.K(0, 0) > 0 && cam.K(1, 1) > 0) || cam.K(2, 0) != 0 || cam.K(2, 1) != 0 ||
+        cam.K(2, 2) != 1) {
+      std::vector<double> k;  // row-major, as in the file
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) k.push_back(cam.K(r, c));
+      throw InputError(file, 0, ctx + ".cam_K",
+                       fmt::format("not a camera matrix [fx, s, cx, 0, fy, cy, 0, 0, 1] with "
+                                   "fx, fy > 0: [{}]",
+                                   fmt::join(k, ", ")));
+    }
     if (it->contains("depth_scale")) {
       cam.depth_scale = JsonNumber((*it)["depth_scale"], file, ctx + ".depth_scale");
       if (!(cam.depth_scale > 0) || !std::isfinite(cam.depth_scale))
