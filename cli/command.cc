@@ -7,6 +7,7 @@
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -39,6 +40,12 @@ int Command::Run() {
     return 2;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "%sbopeval: error: %s\n", Nl(), e.what());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // An output folder that cannot be made or written (a file in the way, no permission, a
+    // full disk): the user's to fix, so exit 2 with the path, not an internal error.
+    std::fprintf(stderr, "%sbopeval: error: %s: %s\n", Nl(), e.path1().c_str(),
+                 e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%sbopeval: internal error: %s\n", Nl(), e.what());

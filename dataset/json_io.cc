@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 #include "core/input_error.h"
@@ -298,7 +300,9 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
   const fs::path tmp = path.string() + fmt::format(".tmp{}", static_cast<long>(::getpid()));
   {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    if (!f)
+      throw fs::filesystem_error("cannot write", tmp,
+                                 std::error_code(errno, std::generic_category()));
     const size_t n = std::fwrite(text.data(), 1, text.size(), f);
     // No fsync: the rename makes the file appear whole or not at all for
     // readers and after a crash of bopeval; durability on power loss is the
@@ -306,8 +310,9 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
     const bool ok = n == text.size() && std::fflush(f) == 0;
     std::fclose(f);
     if (!ok) {
+      const std::error_code ec(errno ? errno : EIO, std::generic_category());
       fs::remove(tmp);
-      throw std::runtime_error("cannot write " + tmp.string());
+      throw fs::filesystem_error("cannot write", tmp, ec);
     }
   }
   fs::rename(tmp, path);

@@ -127,6 +127,17 @@ TEST(Cli, OptionValuesAreChecked) {
                  d, "bopeval: error: --obj-ids: 'z' is not an integer");
 }
 
+TEST(Cli, UnwritableOutputIsAUserError) {
+  const TempDir tmp = Fresh("unwritable");
+  const fs::path file = tmp / "a_file";
+  WriteFileAtomic(file, "x");
+  // --out names a file: the output folder cannot be made under it.
+  const RunResult r = RunBopeval(EvalArgs(kDev, kCsv) + " --quiet --out " + file.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("bopeval: error: " + file.string(), 0), 0u) << r.err;
+  EXPECT_EQ(CountLines(r.err), 1) << r.err;
+}
+
 TEST(Cli, MissingAndMalformedFiles) {
   const TempDir tmp = Fresh("missing");
   const fs::path& d = tmp.path();
