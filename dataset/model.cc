@@ -7,7 +7,10 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
@@ -81,11 +84,121 @@ bool ReadAsciiVertices(const std::string& file, Eigen::Matrix<double, 3, Eigen::
   return true;
 }
 
+// Checks a PLY file's header against its body before assimp sees it (assimp 5.2 hangs on a
+// header without end_header and crashes or allocates without bound on counts the file cannot
+// hold): "ply" first, end_header within the first 64 KB, known property types, element counts
+// that fit the file: in an ASCII file exactly one non-empty line per element, in a binary
+// file at least the bytes of the fixed-size properties. Throws InputError naming the file
+// and the header line.
+void CheckPlyHeader(const std::string& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw InputError(file, 0, "", "cannot open model file");
+  constexpr size_t kMaxHeader = 64 * 1024;
+  std::string line;
+  size_t header_bytes = 0;
+  int line_no = 0;
+  auto next = [&]() -> bool {
+    if (!std::getline(f, line)) return false;
+    header_bytes += line.size() + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  };
+  if (!next() || line != "ply") throw InputError(file, 1, "", "not a PLY file (no 'ply' line)");
+  auto type_size = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
+        t == "float32")
+      return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  std::string format;
+  struct Element {
+    std::string name;
+    long long count = 0;
+    long long min_bytes = 0;  // per instance, binary
+    int line = 0;
+  };
+  std::vector<Element> elements;
+  bool end = false;
+  while (header_bytes <= kMaxHeader && next()) {
+    std::istringstream ls(line);
+    std::string kw;
+    ls >> kw;
+    if (kw == "end_header") {
+      end = true;
+      break;
+    }
+    if (kw == "format") {
+      ls >> format;
+    } else if (kw == "element") {
+      Element e;
+      std::string count;
+      ls >> e.name >> count;
+      e.line = line_no;
+      long long v = -1;
+      const auto r = std::from_chars(count.data(), count.data() + count.size(), v);
+      if (r.ec != std::errc() || r.ptr != count.data() + count.size() || v < 0 ||
+          v > std::numeric_limits<int>::max())
+        throw InputError(file, line_no, "element " + e.name,
+                         fmt::format("element count '{}' is not an integer in [0, 2^31)", count));
+      e.count = v;
+      elements.push_back(e);
+    } else if (kw == "property") {
+      if (elements.empty()) throw InputError(file, line_no, "property", "property before element");
+      std::string type;
+      ls >> type;
+      if (type == "list") {
+        std::string count_type, item_type;
+        ls >> count_type >> item_type;
+        if (!type_size(count_type) || !type_size(item_type))
+          throw InputError(file, line_no, "property", "unknown list type '" + line + "'");
+        elements.back().min_bytes += type_size(count_type);
+      } else {
+        if (!type_size(type))
+          throw InputError(file, line_no, "property", "unknown property type '" + type + "'");
+        elements.back().min_bytes += type_size(type);
+      }
+    }
+  }
+  if (!end) throw InputError(file, 0, "end_header", "no end_header line in the first 64 KB");
+  if (format == "ascii") {
+    long long rows = 0;
+    while (std::getline(f, line))
+      if (line.find_first_not_of(" \t\r") != std::string::npos) ++rows;
+    long long declared = 0;
+    std::string parts;
+    for (const Element& e : elements) {
+      declared += e.count;
+      parts += fmt::format("{}{} {}", parts.empty() ? "" : " + ", e.count, e.name);
+    }
+    if (rows != declared)
+      throw InputError(
+          file, 0, "element",
+          fmt::format("the header declares {} = {} rows, the file has {}", parts, declared, rows));
+  } else if (format == "binary_little_endian" || format == "binary_big_endian") {
+    f.seekg(0, std::ios::end);
+    const long long body = static_cast<long long>(f.tellg()) - static_cast<long long>(header_bytes);
+    long long need = 0;
+    for (const Element& e : elements) need += e.count * e.min_bytes;
+    if (need > body)
+      throw InputError(file, 0, "element",
+                       fmt::format("the header's elements need at least {} bytes, the file has "
+                                   "{} after the header",
+                                   need, body));
+  } else {
+    throw InputError(file, 0, "format", "unknown PLY format '" + format + "'");
+  }
+}
+
 }  // namespace
 
 ObjectModel LoadPlyModel(const std::filesystem::path& path, int obj_id, bool require_faces) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "model file not found");
+  CheckPlyHeader(file);
   Assimp::Importer importer;
   // No post-processing: keep the vertex order and count of the file.
   const aiScene* scene = importer.ReadFile(file, 0);

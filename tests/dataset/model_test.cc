@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "core/input_error.h"
 #include "tests/test_support.h"
@@ -24,8 +26,8 @@ TEST(PlyModel, KeepsFileVertexOrderAndCount) {
 }
 
 TEST(PlyModel, MissingFileAndNoFaces) {
-  EXPECT_THROW(LoadPlyModel("/nonexistent/obj.ply", 1), InputError);
   const test_support::TempDir dir("noface");
+  EXPECT_THROW(LoadPlyModel(dir / "missing.ply", 1), InputError);
   const auto tmp = dir / "noface.ply";
   std::ofstream(tmp) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
                         "float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
@@ -37,6 +39,47 @@ TEST(PlyModel, MissingFileAndNoFaces) {
   }
   const ObjectModel pts = LoadPlyModel(tmp, 1, /*require_faces=*/false);
   EXPECT_EQ(pts.vertices.cols(), 3);
+}
+
+// Headers that assimp 5.2 hangs or crashes on, or that read wrong data, are rejected first.
+TEST(PlyModel, HeaderMustMatchTheFile) {
+  const test_support::TempDir dir("plyheader");
+  const std::string props = "property float x\nproperty float y\nproperty float z\n";
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  struct Case {
+    std::string text, what;
+  };
+  const std::vector<Case> cases = {
+      {"ply\nformat ascii 1.0\nelement vertex 3\n" + props + faces + body, "no end_header line"},
+      {"ply\nformat ascii 1.0\nelement vertex 4294967299\n" + props + faces + "end_header\n" + body,
+       "element count '4294967299' is not an integer in [0, 2^31)"},
+      {"ply\nformat ascii 1.0\nelement vertex 4\n" + props + faces + "end_header\n" + body,
+       "the header declares 4 vertex + 1 face = 5 rows, the file has 4"},
+      {"ply\nformat binary_little_endian 1.0\nelement vertex 1000\n" + props + faces +
+           "end_header\n" + std::string(100, '\0'),
+       "need at least 12001 bytes, the file has 100"},
+      {"ply\nformat ascii 1.0\nelement vertex 3\nproperty flaot x\n" + faces + "end_header\n" +
+           body,
+       "unknown property type 'flaot'"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].what);
+    const auto path = dir / ("bad" + std::to_string(i) + ".ply");
+    std::ofstream(path, std::ios::binary) << cases[i].text;
+    try {
+      LoadPlyModel(path, 1);
+      FAIL() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path.string());
+      EXPECT_NE(std::string(e.what()).find(cases[i].what), std::string::npos) << e.what();
+    }
+  }
+  // The same mesh with a correct header loads.
+  const auto good = dir / "good.ply";
+  std::ofstream(good) << "ply\nformat ascii 1.0\nelement vertex 3\n" + props + faces +
+                             "end_header\n" + body;
+  EXPECT_EQ(LoadPlyModel(good, 1).faces.cols(), 1);
 }
 
 TEST(ModelsInfo, ReadsSymmetries) {
