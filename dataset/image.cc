@@ -16,10 +16,19 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
                           int expected_height) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "depth image not found");
-  const cv::Mat raw = cv::imread(file, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  const cv::Mat raw = cv::imread(file, cv::IMREAD_UNCHANGED);
   if (raw.empty()) throw InputError(file, 0, "", "cannot decode depth image");
-  if (raw.depth() != CV_16U && raw.depth() != CV_8U && raw.depth() != CV_32F)
-    throw InputError(file, 0, "", "depth image must be 16-bit unsigned");
+  // BOP depth is one 16-bit channel (float32 TIFF is read too). An RGB image or an 8-bit
+  // one is no depth map: reading it would score against made-up distances.
+  if (raw.channels() != 1)
+    throw InputError(
+        file, 0, "",
+        fmt::format("depth image has {} channels, expected one 16-bit channel", raw.channels()));
+  if (raw.depth() != CV_16U && raw.depth() != CV_32F)
+    throw InputError(file, 0, "",
+                     raw.depth() == CV_8U
+                         ? std::string("depth image is 8-bit, expected one 16-bit channel")
+                         : std::string("depth image must be 16-bit unsigned"));
   if ((expected_width > 0 && raw.cols != expected_width) ||
       (expected_height > 0 && raw.rows != expected_height)) {
     throw InputError(file, 0, "size",
@@ -36,8 +45,6 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
       float v = 0;
       if (raw.depth() == CV_16U)
         v = static_cast<float>(raw.at<uint16_t>(y, x));
-      else if (raw.depth() == CV_8U)
-        v = static_cast<float>(raw.at<uint8_t>(y, x));
       else
         v = raw.at<float>(y, x);
       d.at(x, y) = v * scale;
