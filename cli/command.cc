@@ -84,7 +84,6 @@ DatasetOptions DatasetArgs::Resolve() const {
   if (!obj_ids.empty()) o.overrides.obj_ids = ParseIdList(obj_ids, "--obj-ids");
   if (!sym_obj_ids.empty())
     o.overrides.symmetric_obj_ids = ParseIdList(sym_obj_ids, "--sym-obj-ids");
-  o.Check();
   return o;
 }
 

@@ -56,7 +56,8 @@ struct DatasetArgs {
   DatasetOptions input;
   std::optional<int> im_width, im_height;
   std::string split_type, obj_ids, sym_obj_ids;
-  // The options with the ids parsed and the overrides set; input.Check() passed.
+  // The options with the ids parsed and the overrides set (checked by the protocol, before
+  // any file is read: DatasetOptions::Check()).
   DatasetOptions Resolve() const;
 };
 

@@ -52,8 +52,7 @@ class Bop19Command : public Command {
     o.visib_gt_min = visib_gt_min_;
     o.vsd_delta = vsd_delta_;
     o.quiet = quiet_;
-    o.Check();
-    return o;
+    return o;  // RunEval / RunErrors / RunScores check it first
   }
 
  private:

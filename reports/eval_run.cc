@@ -262,21 +262,17 @@ std::vector<ErrorType> ErrorTypesOf(const std::vector<EvalRun>& runs) {
   return ErrorTypesOf(ptrs);
 }
 
-std::string ErrorTypeLabel(ErrorType type) {
-  if (type == ErrorType::kAd) return "AR_ADD(-S)";
-  if (type == ErrorType::kAdi) return "AR_ADD-S";
+std::string ErrorTypeShortName(ErrorType type) {
+  if (type == ErrorType::kAd) return "ADD(-S)";
+  if (type == ErrorType::kAdi) return "ADD-S";
   std::string up = ErrorTypeName(type);
   for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return "AR_" + up;
+  return up;
 }
 
-std::string RecallAt01dLabel(ErrorType type) {
-  if (type == ErrorType::kAd) return "ADD(-S) 0.1d";
-  if (type == ErrorType::kAdi) return "ADD-S 0.1d";
-  std::string up = ErrorTypeName(type);
-  for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return up + " 0.1d";
-}
+std::string ErrorTypeLabel(ErrorType type) { return "AR_" + ErrorTypeShortName(type); }
+
+std::string RecallAt01dLabel(ErrorType type) { return ErrorTypeShortName(type) + " 0.1d"; }
 
 std::string ErrorUnit(ErrorType type, bool normalized) {
   switch (type) {

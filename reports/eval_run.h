@@ -119,6 +119,8 @@ EvalRun LoadEvalRun(const std::filesystem::path& dir, const LoadRunOptions& opt 
 // add, adi, re, te, proj).
 std::vector<ErrorType> ErrorTypesOf(const std::vector<const EvalRun*>& runs);
 std::vector<ErrorType> ErrorTypesOf(const std::vector<EvalRun>& runs);
+// "VSD", "MSSD", ...; "ADD(-S)" for ad, "ADD-S" for adi.
+std::string ErrorTypeShortName(ErrorType type);
 // "AR_VSD", "AR_MSSD", ...; "AR_ADD(-S)" for ad, "AR_ADD-S" for adi.
 std::string ErrorTypeLabel(ErrorType type);
 // "ADD(-S) 0.1d", "ADD-S 0.1d", "ADD 0.1d", ...: the recall at 0.1 of the diameter.

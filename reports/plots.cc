@@ -432,14 +432,6 @@ std::string ThresholdAxis(const ErrorTypeRun& t) {
   return "threshold (" + ErrorUnit(t.type, false) + ")";
 }
 
-std::string ShortName(ErrorType type) {
-  if (type == ErrorType::kAd) return "ADD(-S)";
-  if (type == ErrorType::kAdi) return "ADD-S";
-  std::string up = ErrorTypeName(type);
-  for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return up;
-}
-
 // The first run that has the type (axis labels, thresholds).
 const ErrorTypeRun* FirstOf(const std::vector<EvalRun>& runs, ErrorType type) {
   for (const EvalRun& r : runs)
@@ -456,7 +448,7 @@ Figure RecallCurves(const std::vector<EvalRun>& runs, const std::vector<std::str
   for (ErrorType ty : types) {
     PlotPanel p;
     p.kind = PanelKind::kLines;
-    p.title = ShortName(ty);
+    p.title = ErrorTypeShortName(ty);
     p.x_label = ThresholdAxis(*FirstOf(runs, ty));
     p.y_label = "recall";
     for (size_t i = 0; i < runs.size(); ++i)
@@ -471,7 +463,7 @@ Figure ObjectCurves(const std::vector<EvalRun>& runs, const std::vector<std::str
                     ErrorType ty) {
   Figure f;
   f.id = "recall_curves_" + ErrorTypeName(ty);
-  f.title = "Recall vs threshold per object, " + ShortName(ty);
+  f.title = "Recall vs threshold per object, " + ErrorTypeShortName(ty);
   f.legend = labels;
   f.columns = 4;
   f.panel_width = 230;
@@ -570,7 +562,7 @@ Figure ErrorHistograms(const std::vector<EvalRun>& runs, const std::vector<std::
     }
     PlotPanel p;
     p.kind = PanelKind::kHistogram;
-    p.title = ShortName(ty);
+    p.title = ErrorTypeShortName(ty);
     if (ty == ErrorType::kVsd) p.title += fmt::format(" (τ = {:.2f})", first.histogram_tau);
     const std::string unit = ErrorUnit(ty, normalized);
     p.x_label = unit.empty() ? "error" : "error (" + unit + ")";
