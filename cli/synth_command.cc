@@ -30,6 +30,8 @@ std::string RunSynth(const SynthCommandArgs& a) {
   so.num_scenes = a.scenes;
   so.images_per_scene = a.images;
   so.num_objects = a.objects;
+  so.split = a.split;
+  so.random_appearance = a.random_appearance;
   auto t0 = Clock::now();
   const SynthDatasetInfo info = WriteSynthDataset(out, a.dataset, so);
   stage("dataset", t0);
@@ -100,6 +102,10 @@ class SynthCommand : public Command {
                      "the kinds at other sizes)")
         ->capture_default_str()
         ->check(CLI::Range(1, 999));
+    app_->add_option("--split", args_.split, "Split folder (test, train_pbr, ...)")
+        ->capture_default_str();
+    app_->add_flag("--random-appearance", args_.random_appearance,
+                   "Training look: random light, background and object tint per image");
     AddThreadsAndQuiet("No progress lines on stderr");
   }
 

@@ -2,10 +2,12 @@
 // (synth/synth.h).
 //
 //   bopeval synth --out DIR [--dataset NAME] [--seed N] [--scenes N] [--images N]
-//                 [--objects N] [--threads N] [--quiet]
+//                 [--objects N] [--split NAME] [--random-appearance] [--threads N] [--quiet]
 //
 // writes DIR/NAME/ (the dataset; DIR is the --datasets-path of `bopeval eval`),
-// DIR/results/synth_NAME-test.csv (+ .labels.json) and DIR/detections/synth_NAME-test.json.
+// DIR/results/synth_NAME-SPLIT.csv (+ .labels.json) and DIR/detections/synth_NAME-SPLIT.json.
+// --split train_pbr --random-appearance writes training images (per-image light, background
+// and object tint; SynthOptions::random_appearance).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -21,6 +23,8 @@ struct SynthCommandArgs {
   int scenes = 4;
   int images = 5;
   int objects = 6;
+  std::string split = "test";
+  bool random_appearance = false;
   bool quiet = false;
 };
 

@@ -32,6 +32,7 @@ enum StreamTag : std::uint64_t {
   kSceneStream = 1,
   kLayoutStream = 2,
   kDepthNoiseStream = 3,
+  kAppearanceStream = 4,
 };
 
 double Round4(double v) { return std::round(v * 1e4) / 1e4; }
@@ -177,6 +178,43 @@ struct ImageResult {
   std::vector<GtInfo> infos;
 };
 
+// How an image is lit and coloured. The defaults are the test-split look: the scene's light,
+// a grey checker of 40 mm, objects in their own colour.
+struct Appearance {
+  Eigen::Vector3d light = -Eigen::Vector3d::UnitZ();
+  double ambient = 0.22, diffuse = 0.78, specular = 0.25;
+  double checker_mm = 40.0;
+  Eigen::Vector3d background_a = Eigen::Vector3d(0.62, 0.62 * 0.97, 0.62 * 0.92);
+  Eigen::Vector3d background_b = Eigen::Vector3d(0.48, 0.48 * 0.97, 0.48 * 0.92);
+  std::vector<Eigen::Vector3d> tint;  // per instance, multiplies the object colour
+};
+
+Appearance MakeAppearance(const SynthOptions& opt, const SceneSetup& scene, size_t instances,
+                          std::uint64_t scene_id, std::uint64_t im_id) {
+  Appearance a;
+  a.light = scene.light;
+  a.tint.assign(instances, Eigen::Vector3d::Ones());
+  if (!opt.random_appearance) return a;
+  SynthRng rng(StreamSeed(opt.seed, kAppearanceStream, scene_id, im_id));
+  a.light = Eigen::Vector3d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0), -rng.Uniform(0.3, 1.0))
+                .normalized();
+  a.ambient = rng.Uniform(0.1, 0.45);
+  a.diffuse = rng.Uniform(0.45, 0.95);
+  a.specular = rng.Uniform(0.0, 0.4);
+  a.checker_mm = rng.Uniform(8.0, 120.0);
+  const Eigen::Vector3d base(rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95),
+                             rng.Uniform(0.05, 0.95));
+  const double contrast = rng.Bernoulli(0.25) ? 0.0 : rng.Uniform(0.05, 0.5);
+  a.background_a = (base * (1.0 + contrast)).cwiseMin(1.0);
+  a.background_b = base * (1.0 - contrast);
+  for (Eigen::Vector3d& t : a.tint) {
+    const double gain = rng.Uniform(0.7, 1.3);
+    t = gain *
+        Eigen::Vector3d(rng.Uniform(0.85, 1.15), rng.Uniform(0.85, 1.15), rng.Uniform(0.85, 1.15));
+  }
+  return a;
+}
+
 struct Context {
   const SynthOptions& opt;
   const std::vector<SynthObject>& objects;
@@ -304,6 +342,7 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
   }
 
   if (opt.write_rgb) {
+    const Appearance look = MakeAppearance(opt, scene, placed.size(), sid, iid);
     RgbImage rgb;
     rgb.width = W;
     rgb.height = H;
@@ -319,18 +358,19 @@ ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, in
           const int k = owner[i];
           Eigen::Vector3d n = renders[k].normals[i].cast<double>();
           if (n.dot(ray) > 0.0) n = -n;  // a back face (e.g. seen through an opening)
-          const double lambert = std::max(0.0, n.dot(scene.light));
+          const double lambert = std::max(0.0, n.dot(look.light));
           const double spec =
-              std::pow(std::max(0.0, (2.0 * n.dot(scene.light) * n - scene.light).dot(-ray)), 24.0);
-          colour = ctx.objects[placed[k].gt.obj_id - 1].colour * (0.22 + 0.78 * lambert) +
-                   Eigen::Vector3d::Constant(0.25 * spec);
+              std::pow(std::max(0.0, (2.0 * n.dot(look.light) * n - look.light).dot(-ray)), 24.0);
+          colour = ctx.objects[placed[k].gt.obj_id - 1].colour.cwiseProduct(look.tint[k]) *
+                       (look.ambient + look.diffuse * lambert) +
+                   Eigen::Vector3d::Constant(look.specular * spec);
         } else if (owner[i] == -1) {
           const Eigen::Vector3d X = ray * (z[i] / ray.z());
-          const long cu = static_cast<long>(std::floor(scene.plane_u.dot(X) / 40.0));
-          const long cv = static_cast<long>(std::floor(scene.plane_v.dot(X) / 40.0));
-          const double albedo = ((cu + cv) & 1) ? 0.62 : 0.48;
-          const double lambert = std::max(0.0, scene.plane_normal.dot(scene.light));
-          colour = Eigen::Vector3d(albedo, albedo * 0.97, albedo * 0.92) * (0.3 + 0.7 * lambert);
+          const long cu = static_cast<long>(std::floor(scene.plane_u.dot(X) / look.checker_mm));
+          const long cv = static_cast<long>(std::floor(scene.plane_v.dot(X) / look.checker_mm));
+          const Eigen::Vector3d& albedo = ((cu + cv) & 1) ? look.background_a : look.background_b;
+          const double lambert = std::max(0.0, scene.plane_normal.dot(look.light));
+          colour = albedo * (0.3 + 0.7 * lambert);
         }
         for (int c = 0; c < 3; ++c) {
           const double v = std::round(255.0 * colour[c]);
@@ -403,6 +443,9 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
   if (opt.num_scenes < 1 || opt.images_per_scene < 1 || opt.width < 8 || opt.height < 8 ||
       opt.max_instances < 1)
     throw std::invalid_argument("synth: scenes, images, instances must be >= 1, size >= 8 px");
+  if (opt.split.empty() || opt.split.find_first_of("/\\") != std::string::npos ||
+      opt.split == "." || opt.split == "..")
+    throw std::invalid_argument("synth: the split must be a folder name (test, train_pbr, ...)");
   for (double s : opt.depth_scales) {
     if (!(s > 0.0)) throw std::invalid_argument("synth: depth scales must be positive");
   }
@@ -510,6 +553,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
   meta["width"] = opt.width;
   meta["height"] = opt.height;
   meta["split"] = opt.split;
+  if (opt.random_appearance) meta["random_appearance"] = true;
   meta["vsd_delta"] = info.vsd_delta;
   meta["obj_ids"] = IntList(info.obj_ids);
   meta["symmetric_obj_ids"] = IntList(info.symmetric_obj_ids);

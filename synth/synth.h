@@ -68,6 +68,11 @@ struct SynthOptions {
   double gt_info_delta = 15.0;
   bool write_rgb = true;
   bool write_masks = true;
+  // Training-data appearance (a train_pbr-like split): per image a random light direction and
+  // strength, a random background (plane colour, checker size and contrast, or a flat colour)
+  // and a random brightness and tint of each object instance, from a stream of its own (off:
+  // the per-scene light and grey checker of a test split, byte for byte as before).
+  bool random_appearance = false;
 };
 
 // What WriteSynthDataset wrote, and how to evaluate it.
