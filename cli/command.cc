@@ -123,6 +123,7 @@ int BopevalMain(const std::vector<std::string>& args) {
   AddReportCommands(&app, &commands);
   AddRunCommand(&app, &commands);
   AddAblateCommand(&app, &commands);
+  AddMrcNetSamplesCommand(&app, &commands);
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them reversed
     app.parse(reversed);

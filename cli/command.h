@@ -66,13 +66,14 @@ struct DatasetArgs {
 void AddDatasetOptions(CLI::App* app, DatasetArgs* args, const DatasetOptionSet& set = {});
 
 // The subcommands, each file registering its own (cli/*_command(s).cc).
-void AddEvalCommands(CLI::App* app, CommandList* commands);    // eval, errors, scores
-void AddPaperCommands(CLI::App* app, CommandList* commands);   // bop24, paper
-void AddGtInfoCommand(CLI::App* app, CommandList* commands);   // gt-info
-void AddSynthCommand(CLI::App* app, CommandList* commands);    // synth
-void AddReportCommands(CLI::App* app, CommandList* commands);  // report, compare
-void AddRunCommand(CLI::App* app, CommandList* commands);      // run
-void AddAblateCommand(CLI::App* app, CommandList* commands);   // ablate
+void AddEvalCommands(CLI::App* app, CommandList* commands);          // eval, errors, scores
+void AddPaperCommands(CLI::App* app, CommandList* commands);         // bop24, paper
+void AddGtInfoCommand(CLI::App* app, CommandList* commands);         // gt-info
+void AddSynthCommand(CLI::App* app, CommandList* commands);          // synth
+void AddReportCommands(CLI::App* app, CommandList* commands);        // report, compare
+void AddRunCommand(CLI::App* app, CommandList* commands);            // run
+void AddAblateCommand(CLI::App* app, CommandList* commands);         // ablate
+void AddMrcNetSamplesCommand(CLI::App* app, CommandList* commands);  // mrcnet-samples
 
 // The console summary of a BOP'19 run (AR per error type, AR, the scores file).
 void PrintEvalSummary(const EvalSummary& summary);

@@ -5,10 +5,11 @@
 add_library(bopeval_model_runner
   csv_runner.cc driver.cc registry.cc
   mrcnet/crop.cc mrcnet/mrcnet_model.cc mrcnet/mrcnet_runner.cc mrcnet/rotation6d.cc
-  mrcnet/shaded_render.cc mrcnet/site.cc mrcnet/so3_grid.cc)
+  mrcnet/rotation_labels.cc mrcnet/shaded_render.cc mrcnet/site.cc mrcnet/so3_grid.cc
+  mrcnet/training_samples.cc)
 target_include_directories(bopeval_model_runner PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_model_runner
-  PUBLIC bopeval_dataset bopeval_render
+  PUBLIC bopeval_dataset bopeval_symmetry bopeval_render
   PRIVATE opencv::dnn opencv::imgproc opencv::imgcodecs opencv::core fmt::fmt TBB::tbb
           ${CMAKE_DL_LIBS})
 

@@ -42,13 +42,16 @@ MrcNetModelInfo LoadMrcNetModelInfo(const std::filesystem::path& dir) {
   m.num_rotation_bins =
       JsonInt(JsonMember(j, "num_rotation_bins", file, ""), file, "num_rotation_bins");
   m.input_size = JsonInt(JsonMember(j, "input_size", file, ""), file, "input_size");
-  if (m.input_size != kMrcCropSize)
-    throw InputError(file, 0, "input_size", fmt::format("must be {}", kMrcCropSize));
+  if (m.input_size < 32 || m.input_size % 32 != 0)
+    throw InputError(file, 0, "input_size",
+                     fmt::format("must be a positive multiple of 32 (official: {})", kMrcCropSize));
   m.depth_bins = JsonInt(JsonMember(j, "depth_bins", file, ""), file, "depth_bins");
   m.xy_cells = JsonInt(JsonMember(j, "xy_cells", file, ""), file, "xy_cells");
   if (m.depth_bins <= 0) throw InputError(file, 0, "depth_bins", "must be > 0");
-  if (m.xy_cells != kMrcXyCells)
-    throw InputError(file, 0, "xy_cells", fmt::format("must be {}", kMrcXyCells));
+  if (m.xy_cells != m.input_size / 4)
+    throw InputError(
+        file, 0, "xy_cells",
+        fmt::format("must be input_size / 4 = {} (official: {})", m.input_size / 4, kMrcXyCells));
   const Json& dr = JsonMember(j, "depth_range", file, "");
   if (!dr.is_array() || dr.size() != 2)
     throw InputError(file, 0, "depth_range", "expected [near, far]");

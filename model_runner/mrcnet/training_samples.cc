@@ -1,0 +1,360 @@
+#include "model_runner/mrcnet/training_samples.h"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <stdexcept>
+
+#include "core/input_error.h"
+#include "core/progress.h"
+#include "dataset/image.h"
+#include "dataset/json_io.h"
+#include "dataset/model.h"
+#include "dataset/scene.h"
+#include "model_runner/mrcnet/mrcnet_runner.h"
+#include "model_runner/mrcnet/rotation_labels.h"
+#include "model_runner/mrcnet/shaded_render.h"
+#include "model_runner/mrcnet/so3_grid.h"
+#include "synth/synth_random.h"
+
+namespace bopeval {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kCrops = 4;  // the four in-plane rotations
+
+// A .npy file (format 1.0): magic, header dict padded to a multiple of 64 bytes, raw data.
+void WriteNpy(const fs::path& path, const std::string& dtype, const std::vector<long>& shape,
+              const void* data, size_t bytes) {
+  std::string dims;
+  for (size_t i = 0; i < shape.size(); ++i) dims += (i ? ", " : "") + std::to_string(shape[i]);
+  if (shape.size() == 1) dims += ",";
+  std::string header =
+      "{'descr': '" + dtype + "', 'fortran_order': False, 'shape': (" + dims + "), }";
+  const size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out("\x93NUMPY\x01\x00", 8);
+  const auto len = static_cast<std::uint16_t>(header.size());
+  out += static_cast<char>(len & 0xff);
+  out += static_cast<char>(len >> 8);
+  out += header;
+  out.append(static_cast<const char*>(data), bytes);
+  WriteFileAtomic(path, out);
+}
+
+template <typename T>
+void WriteArray(const fs::path& path, const std::string& dtype, const std::vector<long>& shape,
+                const std::vector<T>& v) {
+  WriteNpy(path, dtype, shape, v.data(), v.size() * sizeof(T));
+}
+
+std::uint8_t ToByte(double v) {
+  return static_cast<std::uint8_t>(std::clamp(std::nearbyint(v), 0.0, 255.0));
+}
+
+struct InstanceRef {
+  int scene_id, im_id, gt_id;
+  GtInstance gt;
+  GtInfo info;
+};
+
+struct ImageRef {
+  int scene_id, im_id;
+  Eigen::Matrix3d K;
+  std::vector<InstanceRef> instances;
+};
+
+// Per instance, everything of its four crops.
+struct Sample {
+  std::vector<std::uint8_t> img4, render4, mask, rot_label;
+  std::vector<float> fov, tau, fov2, tau0, tau_reg, delta_R;
+  std::vector<int> rot_nearest;
+  int obj_index = 0;
+};
+
+std::vector<int> SortedSceneIds(const fs::path& split_dir) {
+  std::vector<int> ids;
+  if (!fs::is_directory(split_dir))
+    throw InputError(split_dir.string(), 0, "", "the split folder does not exist");
+  for (const auto& e : fs::directory_iterator(split_dir)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_directory() || name.size() != 6 ||
+        name.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    ids.push_back(std::stoi(name));
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+}  // namespace
+
+void MrcNetSampleOptions::Check() const {
+  if (input_size < 32 || input_size % 32 != 0)
+    throw std::invalid_argument("samples: input_size must be a positive multiple of 32");
+  if (xy_cells < 1 || depth_bins < 1)
+    throw std::invalid_argument("samples: xy_cells and depth_bins must be >= 1");
+  if (input_size % xy_cells != 0)
+    throw std::invalid_argument("samples: input_size must be a multiple of xy_cells");
+  if (!(depth_range.far > depth_range.near))
+    throw std::invalid_argument("samples: depth_range must be near < far");
+  So3Grid::NsideForBins(num_rotation_bins);  // throws for a count no grid has
+}
+
+MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
+                                               const fs::path& out_dir) {
+  opt.Check();
+  const int S = opt.input_size;
+  const size_t plane = static_cast<size_t>(S) * S;
+  const int cells = opt.xy_cells;
+  const int cell_px = S / cells;
+  const So3Grid grid(So3Grid::NsideForBins(opt.num_rotation_bins));
+  const std::vector<Eigen::Matrix3d> bins = BinRotations(grid);
+  const int Kb = grid.num_bins();
+
+  // Objects: meshes, label models, renders.
+  const fs::path info_path = opt.dataset_dir / "models_eval" / "models_info.json";
+  const std::map<int, ModelInfo> models_info = LoadModelsInfo(info_path);
+  std::vector<int> obj_ids = opt.obj_ids;
+  if (obj_ids.empty())
+    for (const auto& [id, mi] : models_info) obj_ids.push_back(id);
+  std::map<int, int> decoder;
+  std::map<int, RotationLabelModel> label_models;
+  ShadedRenderer renderer;
+  for (size_t i = 0; i < obj_ids.size(); ++i) {
+    const int id = obj_ids[i];
+    auto mi = models_info.find(id);
+    if (mi == models_info.end())
+      throw InputError(info_path.string(), 0, std::to_string(id), "object not in models_info");
+    decoder[id] = static_cast<int>(i);
+    const ObjectModel mesh =
+        LoadPlyModel(opt.dataset_dir / opt.mesh_folder / fmt::format("obj_{:06d}.ply", id), id);
+    label_models[id] = MakeRotationLabelModel(mesh, mi->second, opt.max_vertices);
+    renderer.AddModel(mesh);
+  }
+
+  // Instances, in scene / image / gt_id order.
+  const fs::path split_dir = opt.dataset_dir / opt.split;
+  std::vector<ImageRef> images;
+  for (int scene_id : SortedSceneIds(split_dir)) {
+    const fs::path scene_dir = split_dir / fmt::format("{:06d}", scene_id);
+    const SceneCamera cams = LoadSceneCamera(scene_dir / "scene_camera.json");
+    const SceneGt gts = LoadSceneGt(scene_dir / "scene_gt.json");
+    const SceneGtInfo infos = LoadSceneGtInfo(scene_dir / "scene_gt_info.json");
+    for (const auto& [im_id, list] : gts) {
+      auto cam = cams.find(im_id);
+      auto inf = infos.find(im_id);
+      if (cam == cams.end())
+        throw InputError((scene_dir / "scene_camera.json").string(), 0, std::to_string(im_id),
+                         "no camera for an image of scene_gt.json");
+      if (inf == infos.end() || inf->second.size() != list.size())
+        throw InputError((scene_dir / "scene_gt_info.json").string(), 0, std::to_string(im_id),
+                         "scene_gt_info.json does not match scene_gt.json");
+      ImageRef img{scene_id, im_id, cam->second.K, {}};
+      for (size_t g = 0; g < list.size(); ++g) {
+        const GtInfo& gi = inf->second[g];
+        if (!decoder.count(list[g].obj_id) || gi.visib_fract < opt.min_visib_fract ||
+            gi.bbox_visib[2] <= 0 || gi.bbox_visib[3] <= 0)
+          continue;
+        img.instances.push_back({scene_id, im_id, static_cast<int>(g), list[g], gi});
+      }
+      if (!img.instances.empty()) images.push_back(std::move(img));
+    }
+  }
+
+  std::vector<std::vector<Sample>> per_image(images.size());
+  Progress progress("bopeval samples: images", static_cast<long>(images.size()), opt.quiet);
+  tbb::parallel_for(size_t{0}, images.size(), [&](size_t ii) {
+    const ImageRef& img = images[ii];
+    const fs::path scene_dir = split_dir / fmt::format("{:06d}", img.scene_id);
+    const FloatImage bgr = LoadBgrImage(scene_dir / "rgb" / fmt::format("{:06d}.png", img.im_id));
+    for (const InstanceRef& inst : img.instances) {
+      SynthRng rng(StreamSeed(opt.seed, 0x5a3d1e,
+                              static_cast<std::uint64_t>(inst.scene_id) * 1000000ull + inst.im_id,
+                              static_cast<std::uint64_t>(inst.gt_id)));
+      const Mask mask_visib = LoadMask(scene_dir / "mask_visib" /
+                                       fmt::format("{:06d}_{:06d}.png", inst.im_id, inst.gt_id));
+      if (mask_visib.width != bgr.width || mask_visib.height != bgr.height)
+        throw InputError((scene_dir / "mask_visib").string(), 0, "",
+                         "mask size differs from the image size");
+      FloatImage mask_img;
+      mask_img.width = mask_visib.width;
+      mask_img.height = mask_visib.height;
+      mask_img.channels = 1;
+      mask_img.data.assign(mask_visib.data.begin(), mask_visib.data.end());
+
+      // Jittered visible box (x, y, w, h).
+      const auto& b = inst.info.bbox_visib;
+      const double w = b[2], h = b[3];
+      double x0 = b[0] + rng.Normal(0.0, opt.box_jitter * w);
+      double y0 = b[1] + rng.Normal(0.0, opt.box_jitter * h);
+      double x1 = b[0] + w + rng.Normal(0.0, opt.box_jitter * w);
+      double y1 = b[1] + h + rng.Normal(0.0, opt.box_jitter * h);
+      if (x1 - x0 < 2.0) x1 = x0 + 2.0;
+      if (y1 - y0 < 2.0) y1 = y0 + 2.0;
+      const CropBox box = MakeCropBox({x0, y0, x1 - x0, y1 - y0}, bgr.width, bgr.height);
+      const RotationLabelModel& lm = label_models.at(inst.gt.obj_id);
+
+      Sample s;
+      s.obj_index = decoder.at(inst.gt.obj_id);
+      s.img4.resize(kCrops * 4 * plane);
+      s.render4.resize(kCrops * 4 * plane);
+      s.mask.resize(kCrops * static_cast<size_t>(cells) * cells);
+      s.rot_label.resize(static_cast<size_t>(kCrops) * Kb);
+      for (int k = 0; k < kCrops; ++k) {
+        const CropGeometry g = MakeCropGeometry(box, img.K, k, S);
+        // Input crop and box map, as MrcNetRunner::RunDetection.
+        const std::vector<float> crop = WarpCropChw(bgr, g.crop_from_image, S);
+        std::uint8_t* dst = &s.img4[k * 4 * plane];
+        for (size_t i = 0; i < 3 * plane; ++i) dst[i] = ToByte(crop[i]);
+        const BoxMapRect rect =
+            BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.rotated_cam_from_cam), 0.125, S);
+        const std::vector<float> map = RasterizeBoxMap(rect, S);
+        for (size_t i = 0; i < plane; ++i) dst[3 * plane + i] = map[i] > 0.5f ? 255 : 0;
+        const Eigen::Vector3d fov = FovVector(g, box, img.K, opt.fov_mode);
+        for (int c = 0; c < 3; ++c) s.fov.push_back(static_cast<float>(fov[c]));
+        // Visible mask (LoadMask: 0/1) on the cell grid: the mean of each cell block > 1/2.
+        const std::vector<float> m = WarpCropChw(mask_img, g.crop_from_image, S);
+        for (int r = 0; r < cells; ++r) {
+          for (int c = 0; c < cells; ++c) {
+            double sum = 0;
+            for (int y = r * cell_px; y < (r + 1) * cell_px; ++y)
+              for (int x = c * cell_px; x < (c + 1) * cell_px; ++x) sum += m[y * S + x];
+            s.mask[(static_cast<size_t>(k) * cells + r) * cells + c] =
+                sum / (cell_px * cell_px) > 0.5 ? 1 : 0;
+          }
+        }
+        // GT in the rotated camera.
+        const Eigen::Matrix3d& Rz = g.rotated_cam_from_cam;
+        const Pose gt{Rz * inst.gt.cam_from_model.R, Rz * inst.gt.cam_from_model.t};
+        const Eigen::Vector3d tau = EncodeSite(gt.t, g.K_roi, S);
+        for (int c = 0; c < 3; ++c) s.tau.push_back(static_cast<float>(tau[c]));
+        const BinDistances d = SymmetryAwareBinDistances(grid, bins, gt.R, lm);
+        const std::vector<float> labels = SoftRotationLabels(d, lm.diameter);
+        for (int j = 0; j < Kb; ++j)
+          s.rot_label[static_cast<size_t>(k) * Kb + j] = ToByte(255.0 * labels[j]);
+        s.rot_nearest.push_back(d.nearest);
+
+        // The classified pose of the stage-2 input.
+        std::vector<int> order(Kb);
+        for (int j = 0; j < Kb; ++j) order[j] = j;
+        std::partial_sort(
+            order.begin(), order.begin() + std::min(8, Kb), order.end(), [&](int a, int c) {
+              return d.distance[a] < d.distance[c] || (d.distance[a] == d.distance[c] && a < c);
+            });
+        const int rank = rng.Bernoulli(0.5) ? 0 : rng.UniformInt(1, std::min(7, Kb - 1));
+        const int bin = order[rank];
+        const int col = std::clamp(
+            static_cast<int>(std::floor((tau.x() + 0.5 + rng.Normal(0.0, 0.5 / cells)) * cells)), 0,
+            cells - 1);
+        const int row = std::clamp(
+            static_cast<int>(std::floor((tau.y() + 0.5 + rng.Normal(0.0, 0.5 / cells)) * cells)), 0,
+            cells - 1);
+        const double dz = (opt.depth_range.far - opt.depth_range.near) / opt.depth_bins;
+        const int zbin =
+            std::clamp(static_cast<int>(std::floor((tau.z() - opt.depth_range.near) / dz +
+                                                   rng.Normal(0.0, 1.0))),
+                       0, opt.depth_bins - 1);
+        const Eigen::Vector2d cc = XyCellCentre(row * cells + col, cells);
+        const Eigen::Vector3d tau0(cc.x(), cc.y(),
+                                   DepthBinCentre(zbin, opt.depth_range, opt.depth_bins));
+        const Pose classified{bins[bin], DecodeSite(tau0, g.K_roi, S)};
+        const ShadedRender r = renderer.Render(inst.gt.obj_id, classified, g.K_roi, S);
+        std::uint8_t* rd = &s.render4[k * 4 * plane];
+        for (size_t i = 0; i < plane; ++i) {
+          const std::uint8_t v = ToByte(255.0 * r.grey[i]);
+          rd[i] = rd[plane + i] = rd[2 * plane + i] = v;
+        }
+        const std::vector<float> rmap = RasterizeBoxMap(BoxMapFromSilhouette(r.mask, S, 0.125), S);
+        for (size_t i = 0; i < plane; ++i) rd[3 * plane + i] = rmap[i] > 0.5f ? 255 : 0;
+        const Eigen::Vector3d& t0 = classified.t;
+        const Eigen::Vector3d fov2(t0.x() / t0.z(), t0.y() / t0.z(), box.side / img.K(0, 0));
+        for (int c = 0; c < 3; ++c) {
+          s.fov2.push_back(static_cast<float>(fov2[c]));
+          s.tau0.push_back(static_cast<float>(tau0[c]));
+        }
+        // Targets: the symmetric GT closest to the render's rotation.
+        const Pose& sym = lm.symmetries[d.symmetry[bin]];
+        const Pose target = gt * sym;
+        const Eigen::Vector3d tau_reg = EncodeSite(target.t, g.K_roi, S);
+        const Eigen::Matrix3d dR = target.R * bins[bin].transpose();
+        for (int c = 0; c < 3; ++c) s.tau_reg.push_back(static_cast<float>(tau_reg[c]));
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) s.delta_R.push_back(static_cast<float>(dR(i, j)));
+      }
+      per_image[ii].push_back(std::move(s));
+    }
+    progress.Add();
+  });
+  progress.Finish();
+
+  // Concatenate in instance order.
+  std::vector<Sample*> all;
+  for (auto& v : per_image)
+    for (Sample& s : v) all.push_back(&s);
+  const long N = static_cast<long>(all.size());
+  if (N == 0)
+    throw InputError(split_dir.string(), 0, "",
+                     "no GT instance of the objects is visible enough for training samples");
+  fs::create_directories(out_dir);
+  auto cat_u8 = [&](std::vector<std::uint8_t> Sample::*m) {
+    std::vector<std::uint8_t> v;
+    for (Sample* s : all) v.insert(v.end(), (s->*m).begin(), (s->*m).end());
+    return v;
+  };
+  auto cat_f = [&](std::vector<float> Sample::*m) {
+    std::vector<float> v;
+    for (Sample* s : all) v.insert(v.end(), (s->*m).begin(), (s->*m).end());
+    return v;
+  };
+  const long L = S, C = cells;
+  WriteArray(out_dir / "img4.npy", "|u1", {N, kCrops, 4, L, L}, cat_u8(&Sample::img4));
+  WriteArray(out_dir / "render4.npy", "|u1", {N, kCrops, 4, L, L}, cat_u8(&Sample::render4));
+  WriteArray(out_dir / "mask.npy", "|u1", {N, kCrops, C, C}, cat_u8(&Sample::mask));
+  WriteArray(out_dir / "rot_label.npy", "|u1", {N, kCrops, Kb}, cat_u8(&Sample::rot_label));
+  WriteArray(out_dir / "fov.npy", "<f4", {N, kCrops, 3}, cat_f(&Sample::fov));
+  WriteArray(out_dir / "tau.npy", "<f4", {N, kCrops, 3}, cat_f(&Sample::tau));
+  WriteArray(out_dir / "fov2.npy", "<f4", {N, kCrops, 3}, cat_f(&Sample::fov2));
+  WriteArray(out_dir / "tau0.npy", "<f4", {N, kCrops, 3}, cat_f(&Sample::tau0));
+  WriteArray(out_dir / "tau_reg.npy", "<f4", {N, kCrops, 3}, cat_f(&Sample::tau_reg));
+  WriteArray(out_dir / "delta_R.npy", "<f4", {N, kCrops, 3, 3}, cat_f(&Sample::delta_R));
+  std::vector<int> nearest, obj_index;
+  for (Sample* s : all) {
+    nearest.insert(nearest.end(), s->rot_nearest.begin(), s->rot_nearest.end());
+    obj_index.push_back(s->obj_index);
+  }
+  WriteArray(out_dir / "rot_nearest.npy", "<i4", {N, kCrops}, nearest);
+  WriteArray(out_dir / "obj_index.npy", "<i4", {N}, obj_index);
+
+  MrcNetSampleSummary sum;
+  sum.num_instances = static_cast<int>(N);
+  sum.num_images = static_cast<int>(images.size());
+  sum.obj_ids = obj_ids;
+  Json meta = Json::object();
+  meta["format"] = "bopeval-mrcnet-samples";
+  meta["version"] = 1;
+  meta["split"] = opt.split;
+  meta["input_size"] = S;
+  meta["xy_cells"] = cells;
+  meta["depth_bins"] = opt.depth_bins;
+  meta["depth_range"] = {opt.depth_range.near, opt.depth_range.far};
+  meta["num_rotation_bins"] = Kb;
+  meta["fov_mode"] = opt.fov_mode == FovMode::kOfficial ? "official" : "training";
+  meta["obj_ids"] = obj_ids;
+  meta["min_visib_fract"] = opt.min_visib_fract;
+  meta["box_jitter"] = opt.box_jitter;
+  meta["seed"] = opt.seed;
+  meta["num_instances"] = N;
+  meta["num_images"] = sum.num_images;
+  WriteFileAtomic(out_dir / "samples.json", BopJsonText(meta));
+  return sum;
+}
+
+}  // namespace bopeval
