@@ -119,11 +119,11 @@ def fold_identity_initializers(path):
 
 
 def shapes(wd, n):
-    b, e = wd.base, wd.emb
-    return dict(img4=(n, 4, 256, 256), fov=(n, 3), feat_x4=(n, e + 1, 64, 64),
-                feat_x8=(n, wd.down, 32, 32), feat_x16=(n, wd.down, 16, 16),
-                enc_x4=(n, 2 * b, 64, 64), enc_x8=(n, 4 * b, 32, 32),
-                enc_x16=(n, 8 * b, 16, 16))
+    b, e, s = wd.base, wd.emb, wd.input_size
+    return dict(img4=(n, 4, s, s), fov=(n, 3), feat_x4=(n, e + 1, s // 4, s // 4),
+                feat_x8=(n, wd.down, s // 8, s // 8), feat_x16=(n, wd.down, s // 16, s // 16),
+                enc_x4=(n, 2 * b, s // 4, s // 4), enc_x8=(n, 4 * b, s // 8, s // 8),
+                enc_x16=(n, 8 * b, s // 16, s // 16))
 
 
 def rand(shape, gen):
@@ -131,13 +131,14 @@ def rand(shape, gen):
 
 
 def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extra=None,
-               layout_objects=None, layout_batches=None, torchscript=False, onnx=True):
+               layout_objects=None, layout_batches=None, torchscript=False, onnx=True,
+               obj_list=None, depth_range=None):
     """Writes <out>/<layout>/... ONNX files and model.json per layout (objects per layout:
     layout_objects[layout], default objects). torchscript: also the TorchScript traces of the
     split layout (model.json "torchscript"); onnx=False: the traces only."""
     all_objects = objects
     wd = net.widths
-    obj_list = ref.object_list(dataset)
+    obj_list = obj_list or ref.object_list(dataset)
     gen = torch.Generator().manual_seed(0)
     written = {}
     for layout in layouts:
@@ -183,9 +184,9 @@ def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extr
                            os.path.join(d, f'stage1_obj{obj:06d}_b{n}.onnx'), opset)
                     export(Stage2(net, idx), [f4, f8, f16, img4, fov], STAGE2_IN, STAGE2_OUT,
                            os.path.join(d, f'stage2_obj{obj:06d}_b{n}.onnx'), opset)
-        rng = ref.DEPTH_RANGES[dataset]
+        rng = depth_range or ref.DEPTH_RANGES[dataset]
         meta = dict(format='bopeval-mrcnet', version=1, dataset=dataset, layout=layout,
-                    num_rotation_bins=wd.n_rot, input_size=256, depth_bins=wd.n_depth,
+                    num_rotation_bins=wd.n_rot, input_size=wd.input_size, depth_bins=wd.n_depth,
                     xy_cells=int(math.isqrt(wd.n_xy)), depth_range=list(rng),
                     batch_sizes=list(batches), fov_mode='official',
                     mesh_folder='models_cad' if dataset == 'tless' else 'models',
@@ -205,6 +206,13 @@ def load_checkpoint(net, path):
     sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
     sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
     net.load_state_dict(sd, strict=True)
+
+
+def checkpoint_meta(path):
+    """The 'bopeval' entry of a checkpoint written by train/train_mrcnet.py (widths, input size,
+    bins, objects, fov mode, perspective correction); None for an official checkpoint."""
+    ck = torch.load(path, map_location='cpu')
+    return ck.get('bopeval') if isinstance(ck, dict) else None
 
 
 # ---------------------------------------------------------------- fixture
@@ -478,6 +486,8 @@ def main():
                     default=os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                          '../../tests/data/mrcnet_fixture'))
     ap.add_argument('--fixture-synth', metavar='DIR')
+    ap.add_argument('--compact', action='store_true',
+                    help='compact the ONNX tensor names (about half the bytes)')
     a = ap.parse_args()
     if a.fixture_torchscript:
         os.makedirs(a.fixture_torchscript, exist_ok=True)
@@ -493,17 +503,33 @@ def main():
         return
     if not (a.checkpoint and a.dataset and a.out):
         ap.error('--checkpoint, --dataset and --out are required (or --fixture DIR)')
-    obj_list = ref.object_list(a.dataset)
+    meta = checkpoint_meta(a.checkpoint)
+    extra, depth_range = None, None
+    if meta:  # a bopeval-trained checkpoint: its own widths, objects, bins and input switches
+        obj_list = list(meta['obj_ids'])
+        wd = Widths(**{k: tuple(v) if k == 'blocks' else v for k, v in meta['widths'].items()})
+        depth_range = list(meta['depth_range'])
+        extra = dict(fov_mode=meta['fov_mode'], persp_correction=meta['persp_correction'],
+                     training=meta.get('training', {}))
+    else:
+        obj_list = ref.object_list(a.dataset)
+        wd = Widths.official(len(obj_list), a.num_rotation_bins)
     objects = [int(v) for v in a.objects.split(',') if v] or obj_list
     for o in objects:
         if o not in obj_list:
             ap.error(f'object {o} is not an object of {a.dataset}: {obj_list}')
-    net = MRCNet(Widths.official(len(obj_list), a.num_rotation_bins)).eval()
+    net = MRCNet(wd).eval()
     load_checkpoint(net, a.checkpoint)
     layouts = ['monolithic', 'split'] if a.layout == 'both' else [a.layout]
     bs = [int(v) for v in a.batch_sizes.split(',')]
     written = export_all(net, a.dataset, objects, a.out, layouts, bs, a.opset,
-                         torchscript=a.torchscript)
+                         torchscript=a.torchscript, extra=extra, obj_list=obj_list,
+                         depth_range=depth_range)
+    if a.compact:
+        for d in written.values():
+            for f in sorted(os.listdir(d)):
+                if f.endswith('.onnx'):
+                    compact_onnx(os.path.join(d, f))
     for k, v in written.items():
         print(f'{k}: {v}/model.json')
 

@@ -35,6 +35,7 @@ class Widths:
     n_rot: int = 4608
     n_depth: int = 1000
     n_xy: int = 4096
+    input_size: int = 256    # crop side S (a multiple of 32; the heads see S/32 x S/32)
 
     @staticmethod
     def official(n_decoders, n_rot=4608):
@@ -47,8 +48,12 @@ class Widths:
 
 
 class Flags:
-    """Shared switch read by every module's forward."""
+    """Shared switches read by every module's forward.
+    bn_group (training only): > 0 normalises each run of bn_group consecutive samples with
+    their own batch statistics (a batch of B instances x 4 TTA crops then normalises exactly
+    as inference with TTA does, one detection's 4 crops at a time)."""
     onnx_safe = False
+    bn_group = 0
 
 
 class BatchStatNorm(nn.Module):
@@ -62,6 +67,14 @@ class BatchStatNorm(nn.Module):
         self.eps = eps
 
     def forward(self, x):
+        g = Flags.bn_group
+        if not Flags.onnx_safe and g > 0 and x.shape[0] > g:
+            n, c, h, w = x.shape
+            xg = x.view(n // g, g, c, h, w)
+            mean = xg.mean(dim=(1, 3, 4), keepdim=True)
+            var = xg.var(dim=(1, 3, 4), unbiased=False, keepdim=True)
+            y = ((xg - mean) / torch.sqrt(var + self.eps)).view(n, c, h, w)
+            return y * self.weight.view(1, -1, 1, 1) + self.bias.view(1, -1, 1, 1)
         if not Flags.onnx_safe:
             return F.batch_norm(x, None, None, self.weight, self.bias, True, 0.0, self.eps)
         n, c, h, w = x.shape
@@ -227,6 +240,10 @@ class Correlation(nn.Module):
         a = self.proj_in(synt)
         b = self.pad(self.proj_in(real))
         h, w = a.shape[-2:]
+        if Flags.bn_group > 0:  # training: one unfold (the same sums, much faster backward)
+            n, c = a.shape[:2]
+            win = F.unfold(b, PATCH).view(n, c, PATCH * PATCH, h, w)
+            return (win * a[:, :, None]).sum(1) / math.sqrt(self.feature_dim)
         outs = []
         for dy in range(PATCH):
             for dx in range(PATCH):
@@ -269,11 +286,12 @@ class PoseDecoder(nn.Module):
 
 
 class TaskHead(nn.Module):
-    def __init__(self, c, n_out, hidden, groups):
+    def __init__(self, c, n_out, hidden, groups, input_size=256):
         super().__init__()
         self.conv_in = ConvGnAct(c, c // 8, 3, stride=2, padding=1, groups=groups)
         self.flat = nn.Flatten(1)
-        self.linear1 = nn.Linear(c * 8 + 3, hidden)
+        side = input_size // 32  # 16 x 16 pooled features -> 8 x 8 after the stride-2 conv
+        self.linear1 = nn.Linear((c // 8) * side * side + 3, hidden)
         self.relu = nn.SiLU()
         self.linear2 = nn.Linear(hidden, n_out)
 
@@ -286,18 +304,20 @@ class ClassificationHead(nn.Module):
     def __init__(self, wd: Widths):
         super().__init__()
         c = 8 * wd.down
-        self.pose_clf = TaskHead(c, wd.n_rot, wd.hidden, wd.groups)
-        self.depth_clf = TaskHead(c, wd.n_depth, wd.hidden, wd.groups)
-        self.trans_clf = TaskHead(c, wd.n_xy, wd.hidden, wd.groups)
+        s = wd.input_size
+        self.pose_clf = TaskHead(c, wd.n_rot, wd.hidden, wd.groups, s)
+        self.depth_clf = TaskHead(c, wd.n_depth, wd.hidden, wd.groups, s)
+        self.trans_clf = TaskHead(c, wd.n_xy, wd.hidden, wd.groups, s)
 
 
 class RegressionHead(nn.Module):
     def __init__(self, wd: Widths):
         super().__init__()
         c = 8 * wd.reg
-        self.pose_reg = TaskHead(c, 6, wd.hidden, wd.groups)
-        self.depth_reg = TaskHead(c, 1, wd.hidden, wd.groups)
-        self.trans_reg = TaskHead(c, 2, wd.hidden, wd.groups)
+        s = wd.input_size
+        self.pose_reg = TaskHead(c, 6, wd.hidden, wd.groups, s)
+        self.depth_reg = TaskHead(c, 1, wd.hidden, wd.groups, s)
+        self.trans_reg = TaskHead(c, 2, wd.hidden, wd.groups, s)
         nn.init.xavier_uniform_(self.depth_reg.linear2.weight, gain=1.0 / wd.n_depth)
         nn.init.zeros_(self.depth_reg.linear2.bias)
         nn.init.xavier_uniform_(self.trans_reg.linear2.weight, gain=1.0 / 64)
