@@ -2,15 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <set>
 #include <stdexcept>
 
+#include "ablation/training.h"
 #include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 #include "model_runner/registry.h"
+#include "synth/synth.h"
 
 namespace bopeval {
 namespace {
@@ -80,10 +85,11 @@ RunnerRegistry VariantRegistry(const AblationVariant& v) {
 }
 
 AblationVariant ParseVariant(const Json& j, size_t index, const fs::path& file,
-                             const fs::path& base_dir) {
+                             const fs::path& base_dir, const Json& training_defaults) {
   const std::string prefix = fmt::format("variants[{}]", index);
   if (!j.is_object()) Fail(file, prefix, "expected an object");
-  CheckKeys(j, {"name", "runner", "model", "tta", "options", "plugin"}, file, prefix + ".");
+  CheckKeys(j, {"name", "runner", "model", "tta", "options", "plugin", "train", "seeds"}, file,
+            prefix + ".");
   AblationVariant v;
   v.name = RequiredString(j, "name", file, prefix + ".name");
   for (char c : v.name) {
@@ -118,6 +124,25 @@ AblationVariant ParseVariant(const Json& j, size_t index, const fs::path& file,
     if (!fs::is_regular_file(v.plugin))
       Fail(file, prefix + ".plugin", fmt::format("no such file: {}", v.plugin.string()));
   }
+  if (const Json* t = Find(j, "train")) {
+    if (v.runner != "mrcnet") Fail(file, prefix + ".runner", "a trained variant runs mrcnet");
+    if (!model.empty()) Fail(file, prefix + ".model", "a trained variant's model is its training");
+    v.train = ResolveTrainingConfig(training_defaults, *t, file, prefix + ".train");
+  }
+  if (const Json* sd = Find(j, "seeds")) {
+    if (v.train.is_null())
+      Fail(file, prefix + ".seeds", "seeds are training seeds: needs \"train\"");
+    if (!sd->is_array() || sd->empty()) Fail(file, prefix + ".seeds", "expected [1, 2, ...]");
+    std::set<int> seen;
+    for (const Json& e : *sd) {
+      if (!e.is_number_integer() || e.get<long long>() < 1 || e.get<long long>() > 1000000000 ||
+          !seen.insert(e.get<int>()).second)
+        Fail(file, prefix + ".seeds", "expected distinct positive integers");
+      v.seeds.push_back(e.get<int>());
+    }
+  } else if (!v.train.is_null()) {
+    v.seeds = {1};
+  }
   const RunnerRegistry registry = VariantRegistry(v);
   if (!registry.Has(v.runner)) {
     std::string known;
@@ -136,17 +161,36 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
   if (!j.is_object()) Fail(file, "", "expected a JSON object");
   CheckKeys(j,
             {"datasets_path", "dataset", "split", "split_type", "detections", "errors",
-             "skip_other_objects", "variants"},
+             "skip_other_objects", "variants", "synth", "training", "cache"},
             file, "");
   AblationConfig c;
   c.file = file;
-  c.run.datasets_path =
-      Resolve(base_dir, RequiredString(j, "datasets_path", file, "datasets_path"));
-  c.run.dataset = RequiredString(j, "dataset", file, "dataset");
+  if (const Json* sy = Find(j, "synth")) {
+    if (!sy->is_object()) Fail(file, "synth", "expected {\"seed\": 1, \"scenes\": 4, ...}");
+    CheckKeys(*sy, {"seed", "scenes", "images", "objects"}, file, "synth.");
+    c.synth = Json{{"seed", 1}, {"scenes", 4}, {"images", 5}, {"objects", 6}};
+    for (auto it = sy->begin(); it != sy->end(); ++it) {
+      if (!it->is_number_integer() || it->get<long long>() < 1 || it->get<long long>() > 100000)
+        Fail(file, "synth." + it.key(), "expected a positive integer");
+      c.synth[it.key()] = *it;
+    }
+    for (const char* k : {"datasets_path", "dataset", "detections"})
+      if (Find(j, k)) Fail(file, k, "not with \"synth\" (the test set is OUT/data/synth)");
+    c.run.dataset = "synth";
+  } else {
+    c.run.datasets_path =
+        Resolve(base_dir, RequiredString(j, "datasets_path", file, "datasets_path"));
+    c.run.dataset = RequiredString(j, "dataset", file, "dataset");
+  }
+  const Json* training = Find(j, "training");
+  if (training && !training->is_object()) Fail(file, "training", "expected an object");
+  c.cache_dir = Resolve(base_dir, OptionalString(j, "cache", file, "cache", ""));
+  if (OptionalString(j, "cache", file, "cache", "").empty()) c.cache_dir.clear();
   c.run.split = OptionalString(j, "split", file, "split", "test");
   if (c.run.split.empty()) Fail(file, "split", "expected a non-empty string");
   c.run.split_type = OptionalString(j, "split_type", file, "split_type", "");
-  c.run.detections = Resolve(base_dir, RequiredString(j, "detections", file, "detections"));
+  if (c.synth.is_null())
+    c.run.detections = Resolve(base_dir, RequiredString(j, "detections", file, "detections"));
   if (const Json* e = Find(j, "errors")) {
     std::string list;
     if (e->is_string()) {
@@ -174,11 +218,19 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
   if (!vs->is_array() || vs->empty()) Fail(file, "variants", "expected a non-empty array");
   std::set<std::string> names;
   for (size_t i = 0; i < vs->size(); ++i) {
-    c.variants.push_back(ParseVariant((*vs)[i], i, file, base_dir));
-    if (!names.insert(c.variants.back().name).second)
-      Fail(file, fmt::format("variants[{}].name", i),
-           fmt::format("duplicate variant name '{}'", c.variants.back().name));
+    c.variants.push_back(ParseVariant((*vs)[i], i, file, base_dir, training ? *training : Json()));
+    const AblationVariant& v = c.variants.back();
+    std::vector<std::string> rows = {v.name};
+    if (v.seeds.size() > 1) {
+      rows.clear();
+      for (int seed : v.seeds) rows.push_back(fmt::format("{}-s{}", v.name, seed));
+    }
+    for (const std::string& row : rows)
+      if (!names.insert(row).second)
+        Fail(file, fmt::format("variants[{}].name", i),
+             fmt::format("duplicate variant name '{}'", row));
   }
+  if (!c.synth.is_null()) return c;
   if (!fs::is_directory(c.run.datasets_path))
     Fail(file, "datasets_path", fmt::format("no such folder: {}", c.run.datasets_path.string()));
   if (!fs::is_regular_file(c.run.detections))
@@ -191,8 +243,159 @@ AblationConfig LoadAblationConfig(const fs::path& file) {
   return ParseAblationConfig(j, file, file.parent_path());
 }
 
-AblationResult RunAblation(const AblationConfig& config, const AblationOptions& options) {
-  if (config.variants.empty()) Fail(config.file, "variants", "expected a non-empty array");
+namespace {
+
+// OUT/data/synth and its detections, unless already written with the same options.
+void PrepareSynthTestSet(const Json& synth, const fs::path& datasets_path, bool quiet) {
+  const fs::path marker = datasets_path / "bopeval_ablation_synth.json";
+  const std::string want = synth.dump() + "\n";
+  if (fs::exists(marker)) {
+    std::ifstream in(marker);
+    std::string have((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (have == want) return;
+  }
+  if (!quiet) std::fprintf(stderr, "ablate: synthetic test set %s\n", datasets_path.c_str());
+  SynthOptions so;
+  so.seed = synth["seed"].get<std::uint64_t>();
+  so.num_scenes = synth["scenes"].get<int>();
+  so.images_per_scene = synth["images"].get<int>();
+  so.num_objects = synth["objects"].get<int>();
+  WriteSynthDataset(datasets_path, "synth", so);
+  SynthDetectionOptions dopt;
+  dopt.seed = so.seed;
+  WriteSynthDetections(datasets_path, "synth", datasets_path / "detections", dopt);
+  WriteFileAtomic(marker, want);
+}
+
+struct Stat {
+  double mean = 0, std = 0;
+  int n = 0;
+};
+Stat MeanStd(const std::vector<double>& v) {
+  Stat s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= s.n;
+  if (s.n > 1) {
+    double ss = 0;
+    for (double x : v) ss += (x - s.mean) * (x - s.mean);
+    s.std = std::sqrt(ss / (s.n - 1));  // sample standard deviation
+  }
+  return s;
+}
+
+double ReadTrainSeconds(const fs::path& checkpoint) {
+  fs::path log = checkpoint;
+  log.replace_extension(".log.json");
+  if (!fs::exists(log)) return 0.0;
+  const Json j = LoadJsonFile(log);
+  return j.contains("train_s") && j["train_s"].is_number() ? j["train_s"].get<double>() : 0.0;
+}
+
+// The seeds table: one row per config variant, mean ± std over its rows.
+std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
+                                     const std::vector<AblationVariantResult>& rows,
+                                     const fs::path& dir) {
+  struct Column {
+    const char* key;
+    const char* md;
+    const char* tex;
+  };
+  const std::vector<Column> cols = {{"bop19_average_recall_vsd", "AR_VSD", "AR$_{VSD}$"},
+                                    {"bop19_average_recall_mssd", "AR_MSSD", "AR$_{MSSD}$"},
+                                    {"bop19_average_recall_mspd", "AR_MSPD", "AR$_{MSPD}$"},
+                                    {"bop19_average_recall", "AR", "AR"}};
+  Json out = Json::object();
+  out["dataset"] = config.run.dataset;
+  out["split"] = config.run.split;
+  out["std"] = "sample standard deviation over the seeds (n - 1); 0 for one seed";
+  Json list = Json::array();
+  std::string md = "| variant | seeds | ";
+  std::string tex =
+      "\\begin{tabular}{lc" + std::string(cols.size(), 'c') + "r}\n\\hline\nVariant & Seeds";
+  for (const Column& c : cols) {
+    md += std::string(c.md) + " | ";
+    tex += std::string(" & ") + c.tex;
+  }
+  md += "train (s) |\n|---|---|";
+  for (size_t i = 0; i < cols.size(); ++i) md += "---|";
+  md += "---|\n";
+  tex += " & Train (s) \\\\\n\\hline\n";
+  for (const AblationVariant& v : config.variants) {
+    std::vector<const AblationVariantResult*> mine;
+    for (const AblationVariantResult& r : rows)
+      if (r.group == v.name) mine.push_back(&r);
+    Json row = Json::object();
+    row["variant"] = v.name;
+    Json seeds = Json::array();
+    for (const auto* r : mine) seeds.push_back(r->seed);
+    row["seeds"] = seeds;
+    row["rows"] = Json::array();
+    for (const auto* r : mine) row["rows"].push_back(r->name);
+    std::string seed_text;
+    for (const auto* r : mine) {
+      if (!seed_text.empty()) seed_text += ',';
+      seed_text += std::to_string(r->seed);
+    }
+    if (v.train.is_null()) seed_text = "-";
+    md += "| " + v.name + " | " + seed_text + " | ";
+    std::string tex_name = v.name;
+    tex += tex_name + " & " + seed_text;
+    for (const Column& c : cols) {
+      std::vector<double> vals;
+      for (const auto* r : mine) {
+        const Json j = r->eval.Bop19Json();
+        if (j.contains(c.key) && j[c.key].is_number()) vals.push_back(j[c.key].get<double>());
+      }
+      const Stat st = MeanStd(vals);
+      row[c.key] = {{"mean", st.mean}, {"std", st.std}, {"n", st.n}};
+      const std::string cell =
+          st.n == 0   ? std::string("-")
+          : st.n == 1 ? fmt::format("{:.1f}", 100.0 * st.mean)
+                      : fmt::format("{:.1f} ± {:.1f}", 100.0 * st.mean, 100.0 * st.std);
+      md += cell + " | ";
+      std::string tcell = cell;
+      if (const size_t pm = tcell.find("±"); pm != std::string::npos)
+        tcell.replace(pm, std::string("±").size(), "$\\pm$");
+      tex += " & " + tcell;
+    }
+    std::vector<double> times;
+    for (const auto* r : mine) times.push_back(r->train_s);
+    const Stat tt = MeanStd(times);
+    row["train_s"] = {{"mean", tt.mean}, {"std", tt.std}};
+    const std::string tcell = v.train.is_null() ? "-" : fmt::format("{:.0f}", tt.mean);
+    md += tcell + " |\n";
+    tex += " & " + tcell + " \\\\\n";
+    if (!v.train.is_null()) row["train"] = v.train;
+    list.push_back(row);
+  }
+  tex += "\\hline\n\\end{tabular}\n";
+  // LaTeX: '-' and digits are safe; escape '_' and '%' of variant names (none allowed: '_').
+  out["variants"] = list;
+  md = "AR in %, mean ± sample std over the training seeds; train = mean training wall time.\n\n" +
+       md;
+  const std::vector<fs::path> files = {dir / "ablation.md", dir / "ablation.tex",
+                                       dir / "ablation.json"};
+  WriteFileAtomic(files[0], md);
+  WriteFileAtomic(files[1], tex);
+  WriteFileAtomic(files[2], BopJsonText(out));
+  return files;
+}
+
+}  // namespace
+
+AblationResult RunAblation(const AblationConfig& config_in, const AblationOptions& options) {
+  if (config_in.variants.empty()) Fail(config_in.file, "variants", "expected a non-empty array");
+  AblationConfig config = config_in;
+  if (!config.synth.is_null()) {
+    config.run.datasets_path = options.out_dir / "data";
+    config.run.detections = config.run.datasets_path / "detections" /
+                            fmt::format("synth_synth-{}.json", config.run.split);
+    PrepareSynthTestSet(config.synth, config.run.datasets_path, options.quiet);
+  }
+  const fs::path cache_dir =
+      config.cache_dir.empty() ? options.out_dir / "cache" : config.cache_dir;
   const fs::path results_dir = options.out_dir / "results";
   const fs::path eval_root = options.out_dir / "eval";
   AblationResult result;
@@ -200,50 +403,70 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
   for (size_t i = 0; i < config.variants.size(); ++i) {
     const AblationVariant& v = config.variants[i];
     const std::string field = fmt::format("variants[{}]", i);
-    RunOptions ro = config.run;
-    ro.model = v.model;
-    ro.tta = v.tta;
-    ro.options = v.options;
-    ro.threads = options.threads;
-    ro.quiet = options.quiet;
+    const std::vector<int> seeds = v.seeds.empty() ? std::vector<int>{0} : v.seeds;
+    for (int seed : seeds) {
+      RunOptions ro = config.run;
+      ro.model = v.model;
+      ro.tta = v.tta;
+      ro.options = v.options;
+      ro.threads = options.threads;
+      ro.quiet = options.quiet;
 
-    AblationVariantResult vr;
-    vr.name = v.name;
-    const std::string result_name =
-        fmt::format("{}_{}-{}", v.name, config.run.dataset, config.run.split);
-    vr.csv = results_dir / (result_name + ".csv");
-    RunSummary s;
-    try {
-      const RunnerRegistry registry = VariantRegistry(v);
-      std::unique_ptr<PoseRunner> runner = registry.Create(v.runner);
-      s = RunPoseRunner(runner.get(), ro);
-    } catch (const std::invalid_argument& e) {
-      Fail(config.file, field, fmt::format("variant '{}': {}", v.name, e.what()));
-    }
-    WriteFileAtomic(vr.csv, ResultsCsvText(s.estimates));
-    vr.num_images = s.num_images;
-    vr.num_detections = s.num_detections;
-    vr.num_estimates = static_cast<int>(s.estimates.size());
-    vr.total_time_s = s.total_time_s;
+      AblationVariantResult vr;
+      vr.group = v.name;
+      vr.seed = seed;
+      vr.name = seeds.size() > 1 ? fmt::format("{}-s{}", v.name, seed) : v.name;
+      if (!v.train.is_null()) {
+        TrainedModel tm;
+        try {
+          tm = TrainMrcNet(v.train, seed, cache_dir, options.threads, options.quiet);
+        } catch (const std::runtime_error& e) {
+          if (dynamic_cast<const InputError*>(&e)) throw;
+          throw std::runtime_error(
+              fmt::format("{}: variant '{}': {}", config.file.string(), vr.name, e.what()));
+        }
+        ro.model = tm.export_dir;
+        vr.cached_model = tm.cached;
+        vr.train_s = ReadTrainSeconds(tm.checkpoint);
+        vr.prepare_s = tm.data_s + tm.samples_s + tm.export_s;
+      }
+      const std::string result_name =
+          fmt::format("{}_{}-{}", vr.name, config.run.dataset, config.run.split);
+      vr.csv = results_dir / (result_name + ".csv");
+      RunSummary s;
+      try {
+        const RunnerRegistry registry = VariantRegistry(v);
+        std::unique_ptr<PoseRunner> runner = registry.Create(v.runner);
+        s = RunPoseRunner(runner.get(), ro);
+      } catch (const std::invalid_argument& e) {
+        Fail(config.file, field, fmt::format("variant '{}': {}", vr.name, e.what()));
+      }
+      WriteFileAtomic(vr.csv, ResultsCsvText(s.estimates));
+      vr.num_images = s.num_images;
+      vr.num_detections = s.num_detections;
+      vr.num_estimates = static_cast<int>(s.estimates.size());
+      vr.total_time_s = s.total_time_s;
 
-    EvalOptions eo;
-    eo.input.datasets_path = config.run.datasets_path;
-    eo.out_dir = eval_root;
-    eo.errors = config.errors;
-    eo.quiet = options.quiet;
-    if (!config.run.split_type.empty()) eo.input.overrides.split_type = config.run.split_type;
-    vr.eval = RunEval(vr.csv, eo);
-    vr.eval_dir = vr.eval.result_dir;
-    eval_dirs.push_back(vr.eval_dir);
-    if (!options.quiet) {
-      const Json j = vr.eval.Bop19Json();
-      std::fprintf(stderr, "ablate: %s: %d estimates, %d images%s\n", v.name.c_str(),
-                   vr.num_estimates, vr.num_images,
-                   j.contains("bop19_average_recall")
-                       ? fmt::format(", AR {:.4f}", j["bop19_average_recall"].get<double>()).c_str()
-                       : "");
+      EvalOptions eo;
+      eo.input.datasets_path = config.run.datasets_path;
+      eo.out_dir = eval_root;
+      eo.errors = config.errors;
+      eo.quiet = options.quiet;
+      if (!config.run.split_type.empty()) eo.input.overrides.split_type = config.run.split_type;
+      vr.eval = RunEval(vr.csv, eo);
+      vr.eval_dir = vr.eval.result_dir;
+      eval_dirs.push_back(vr.eval_dir);
+      if (!options.quiet) {
+        const Json j = vr.eval.Bop19Json();
+        std::fprintf(
+            stderr, "ablate: %s: %d estimates, %d images%s\n", vr.name.c_str(), vr.num_estimates,
+            vr.num_images,
+            j.contains("bop19_average_recall")
+                ? fmt::format(", AR {:.4f}", j["bop19_average_recall"].get<double>()).c_str()
+                : "");
+      }
+      result.variants.push_back(std::move(vr));
     }
-    result.variants.push_back(std::move(vr));
   }
 
   ReportOptions ro = options.report;
@@ -255,6 +478,7 @@ AblationResult RunAblation(const AblationConfig& config, const AblationOptions& 
   if (ro.overlays > 0 && ro.results_csvs.empty())
     for (const AblationVariantResult& vr : result.variants) ro.results_csvs.push_back(vr.csv);
   result.report = WriteReport(eval_dirs, ro);
+  result.table_files = WriteSeedTable(config, result.variants, ro.out_dir);
   return result;
 }
 

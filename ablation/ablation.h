@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dataset/json_io.h"
 #include "eval/bop19.h"
 #include "eval/error_type.h"
 #include "model_runner/driver.h"
@@ -27,7 +28,12 @@
 namespace bopeval {
 
 struct AblationVariant {
-  std::string name;             // METHOD part of the CSV name: non-empty, no '_', '/' or spaces
+  std::string name;  // METHOD part of the CSV name: non-empty, no '_', '/' or spaces
+  // "train": the resolved training options (ablation/training.h ResolveTrainingConfig); null
+  // for a variant that runs an existing model. Trained variants run once per seed, as rows
+  // NAME-sSEED when there is more than one seed.
+  Json train;
+  std::vector<int> seeds;
   std::string runner;           // csv, command, mrcnet or a plugin's runner
   std::filesystem::path model;  // runner-specific; may be empty
   bool tta = true;
@@ -42,6 +48,11 @@ struct AblationConfig {
   RunOptions run;
   std::vector<ErrorType> errors = {ErrorType::kVsd, ErrorType::kMssd, ErrorType::kMspd};
   std::vector<AblationVariant> variants;
+  // "synth": a synthetic test set written to OUT/data before the first variant (seed, scenes,
+  // images, objects); run.datasets_path and run.detections then point there. Null: none.
+  Json synth;
+  // "cache": where trained models are kept (empty: OUT/cache).
+  std::filesystem::path cache_dir;
 };
 
 // Reads and validates a config (relative paths are relative to the config file's folder).
@@ -66,7 +77,12 @@ struct AblationOptions {
 };
 
 struct AblationVariantResult {
-  std::string name;
+  std::string name;   // row name (NAME or NAME-sSEED)
+  std::string group;  // the config variant's name
+  int seed = 0;       // training seed (0: not trained)
+  bool cached_model = false;
+  double train_s = 0.0;            // training wall time (recorded at training time when cached)
+  double prepare_s = 0.0;          // training images + samples + export (0 when cached)
   std::filesystem::path csv;       // OUT/results/<result_name>.csv
   std::filesystem::path eval_dir;  // OUT/eval/<result_name>
   int num_images = 0;
@@ -77,8 +93,10 @@ struct AblationVariantResult {
 };
 
 struct AblationResult {
-  std::vector<AblationVariantResult> variants;  // config order
+  std::vector<AblationVariantResult> variants;  // config order (seeds inside a variant)
   ReportResult report;
+  // OUT/report/ablation.{md,tex,json}: one row per config variant, mean ± std over its seeds.
+  std::vector<std::filesystem::path> table_files;
 };
 
 // Runs, scores and reports every variant of a config validated by LoadAblationConfig /
