@@ -3,7 +3,7 @@
 # One library for the folder: the API, registry, csv/command runners and driver here, MRC-Net
 # in mrcnet/ (its export script in mrcnet/export/).
 add_library(bopeval_model_runner
-  csv_runner.cc driver.cc registry.cc
+  csv_runner.cc driver.cc registry.cc runner_options.cc
   mrcnet/crop.cc mrcnet/mrcnet_model.cc mrcnet/mrcnet_runner.cc mrcnet/rotation6d.cc
   mrcnet/shaded_render.cc mrcnet/site.cc mrcnet/so3_grid.cc)
 target_include_directories(bopeval_model_runner PUBLIC ${BOPEVAL_ROOT})

@@ -69,6 +69,12 @@ MrcNetModelInfo LoadMrcNetModelInfo(const std::filesystem::path& dir) {
     else
       throw InputError(file, 0, "fov_mode", "expected \"official\" or \"training\"");
   }
+  if (j.contains("persp_correction")) {
+    const Json& v = j["persp_correction"];
+    if (!v.is_boolean())
+      throw InputError(file, 0, "persp_correction", "expected true or false, got " + v.dump());
+    m.persp_correction = v.get<bool>();
+  }
   if (j.contains("mesh_folder")) m.mesh_folder = str("mesh_folder");
   const Json& objs = JsonMember(j, "objects", file, "");
   if (!objs.is_array() || objs.empty())
@@ -246,16 +252,16 @@ std::vector<cv::Mat> MrcNetNetworks::Impl::Run(
   return Forward(Get(onnx_path), onnx_path, inputs, outputs);
 }
 
-void MrcNetNetworks::Preload(int obj_id, int n) {
+void MrcNetNetworks::Preload(int obj_id, int n, bool stage2) {
   const auto& d = info_.dir;
   if (info_.layout == "monolithic") {
     impl_->Get(d / ObjFile("stage1", obj_id, n));
-    impl_->Get(d / ObjFile("stage2", obj_id, n));
+    if (stage2) impl_->Get(d / ObjFile("stage2", obj_id, n));
   } else {
     impl_->Load(d / fmt::format("encoder_b{}.onnx", n));
     impl_->Load(d / ObjFile("decoder", obj_id, n));
     impl_->Load(d / fmt::format("heads1_b{}.onnx", n));
-    impl_->Load(d / fmt::format("stage2_b{}.onnx", n));
+    if (stage2) impl_->Load(d / fmt::format("stage2_b{}.onnx", n));
   }
 }
 

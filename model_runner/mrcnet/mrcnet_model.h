@@ -4,7 +4,8 @@
 // model.json: {"format": "bopeval-mrcnet", "version": 1, "dataset": "lmo",
 //   "layout": "split" | "monolithic", "num_rotation_bins": 4608, "input_size": 256,
 //   "depth_bins": 1000, "xy_cells": 64, "depth_range": [near, far], "batch_sizes": [1, 4],
-//   "fov_mode": "official" | "training", "mesh_folder": "models",
+//   "fov_mode": "official" | "training", "persp_correction": true | false,
+//   "mesh_folder": "models",
 //   "objects": [{"obj_id": 1, "decoder_index": 0}, ...]}
 // Files, N = batch size: monolithic: stage1_obj{obj:06d}_b{N}.onnx, stage2_obj{obj:06d}_b{N}.onnx;
 // split: encoder_b{N}.onnx, decoder_obj{obj:06d}_b{N}.onnx, heads1_b{N}.onnx, stage2_b{N}.onnx.
@@ -35,6 +36,9 @@ struct MrcNetModelInfo {
   DepthRange depth_range;
   std::vector<int> batch_sizes;
   FovMode fov_mode = FovMode::kOfficial;
+  // "persp_correction" (optional, default true): false = the model was trained without
+  // perspective correction, i.e. with zeros for the stage-1 fov and the stage-2 fov2 vectors.
+  bool persp_correction = true;
   std::string mesh_folder = "models";
   std::map<int, int> decoder_index;            // obj_id -> decoder index
   std::vector<std::string> torchscript_files;  // "torchscript" (optional)
@@ -80,9 +84,9 @@ class MrcNetNetworks {
 
   const MrcNetModelInfo& info() const { return info_; }
 
-  // Loads (and checks) every graph needed for obj_id at batch n. Throws InputError naming a
-  // missing or unreadable ONNX file.
-  void Preload(int obj_id, int n);
+  // Loads (and checks) every graph needed for obj_id at batch n (only the stage-1 graphs when
+  // stage2 is false). Throws InputError naming a missing or unreadable ONNX file.
+  void Preload(int obj_id, int n, bool stage2 = true);
 
   // img4: N x 4 x S x S planar, fov: N x 3. Throws InputError when the outputs do not have
   // the model.json sizes (num_rotation_bins, depth_bins, xy_cells).

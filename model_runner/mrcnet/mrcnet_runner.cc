@@ -11,6 +11,7 @@
 #include "dataset/model.h"
 #include "model_runner/mrcnet/rotation6d.h"
 #include "model_runner/mrcnet/site.h"
+#include "model_runner/runner_options.h"
 
 namespace bopeval {
 namespace {
@@ -56,6 +57,9 @@ const MrcNetModelInfo& MrcNetRunner::model_info() const { return nets_->info(); 
 
 void MrcNetRunner::Load(const std::filesystem::path& model_dir,
                         const std::filesystem::path& dataset_dir, const MrcNetOptions& options) {
+  if (options.stage != 1 && options.stage != 2)
+    throw std::invalid_argument(
+        fmt::format("runner mrcnet: stage must be 1 or 2, got {}", options.stage));
   options_ = options;
   dataset_dir_ = dataset_dir;
   MrcNetModelInfo info = LoadMrcNetModelInfo(model_dir);
@@ -70,12 +74,13 @@ void MrcNetRunner::Load(const std::filesystem::path& model_dir,
                      fmt::format("TTA {} needs batch size {}; export it with --batch-sizes",
                                  options.tta ? "on" : "off", n));
   fov_mode_ = options.fov_mode.value_or(info.fov_mode);
+  persp_correction_ = options.persp_correction.value_or(info.persp_correction);
   nets_ = std::make_unique<MrcNetNetworks>(std::move(info), options.threads, options.backend);
 }
 
-void MrcNetRunner::Configure(const RunnerConfig& config) {
-  if (config.model.empty())
-    throw std::invalid_argument("runner mrcnet: --model DIR (export_mrcnet.py output) is required");
+MrcNetOptions ParseMrcNetOptions(const RunnerConfig& config) {
+  CheckRunnerOptionKeys("mrcnet", config.options,
+                        {"backend", "fov_mode", "persp_correction", "stage"});
   MrcNetOptions o;
   o.tta = config.tta;
   o.threads = config.threads;
@@ -85,20 +90,39 @@ void MrcNetRunner::Configure(const RunnerConfig& config) {
     else if (it->second == "training")
       o.fov_mode = FovMode::kTraining;
     else
-      throw std::invalid_argument("runner mrcnet: fov_mode must be official or training");
+      throw std::invalid_argument("runner mrcnet: fov_mode must be official or training, got '" +
+                                  it->second + "'");
   }
+  if (auto it = config.options.find("stage"); it != config.options.end()) {
+    if (it->second == "1")
+      o.stage = 1;
+    else if (it->second == "2")
+      o.stage = 2;
+    else
+      throw std::invalid_argument("runner mrcnet: stage must be 1 or 2, got '" + it->second + "'");
+  }
+  if (auto it = config.options.find("persp_correction"); it != config.options.end())
+    o.persp_correction = ParseRunnerOnOff("mrcnet", "persp_correction", it->second);
   if (auto it = config.options.find("backend"); it != config.options.end()) {
     if (it->second == "opencv")
       o.backend = MrcNetBackend::kOpenCv;
     else if (it->second == "torch")
       o.backend = MrcNetBackend::kTorch;
     else
-      throw std::invalid_argument("runner mrcnet: backend must be opencv or torch");
+      throw std::invalid_argument("runner mrcnet: backend must be opencv or torch, got '" +
+                                  it->second + "'");
     if (o.backend == MrcNetBackend::kTorch && !MrcNetTorchBackendAvailable())
       throw std::invalid_argument(
           "runner mrcnet: backend=torch needs a bopeval built with libtorch "
           "(cmake -DBOPEVAL_WITH_TORCH=ON, Debian's libtorch-dev installed)");
   }
+  return o;
+}
+
+void MrcNetRunner::Configure(const RunnerConfig& config) {
+  const MrcNetOptions o = ParseMrcNetOptions(config);
+  if (config.model.empty())
+    throw std::invalid_argument("runner mrcnet: --model DIR (export_mrcnet.py output) is required");
   Load(config.model, config.dataset_dir, o);
   const MrcNetModelInfo& info = nets_->info();
   if (info.dataset != config.dataset)
@@ -113,11 +137,13 @@ void MrcNetRunner::Configure(const RunnerConfig& config) {
                      fmt::format("object {} has no decoder in {} (objects: {})", d.obj_id,
                                  info.json_path.string(), fmt::join(model_objects, ", ")));
   }
-  // Load the graphs and meshes of the objects that occur, so bad files fail before the run.
+  // Load the graphs and meshes of the objects that occur, so bad files fail before the run
+  // (stage=1: the stage-1 graphs only, no meshes).
   const int n = o.tta ? 4 : 1;
+  const bool stage2 = o.stage == 2;
   for (const Detection& d : config.detections) {
-    EnsureObject(d.obj_id);
-    nets_->Preload(d.obj_id, n);
+    if (stage2) EnsureObject(d.obj_id);
+    nets_->Preload(d.obj_id, n, stage2);
   }
 }
 
@@ -135,7 +161,8 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
   if (dec == info.decoder_index.end())
     throw InputError(info.json_path.string(), 0, "objects",
                      fmt::format("object {} has no decoder in the model", det.obj_id));
-  EnsureObject(det.obj_id);
+  const bool stage2 = options_.stage == 2;
+  if (stage2) EnsureObject(det.obj_id);
   const int S = info.input_size;
   const size_t plane = static_cast<size_t>(S) * S;
   const int n = options_.tta ? 4 : 1;
@@ -164,7 +191,7 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     }
     tr.k = k;
     tr.K_roi = g.K_roi;
-    tr.fov = FovVector(g, box, K, fov_mode_);
+    if (persp_correction_) tr.fov = FovVector(g, box, K, fov_mode_);  // else (0, 0, 0)
     for (int c = 0; c < 3; ++c) fov[k * 3 + c] = static_cast<float>(tr.fov[c]);
   }
   const auto t_pre = Clock::now();
@@ -173,7 +200,7 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
 
   const int Kb = info.num_rotation_bins, Zb = info.depth_bins;
   const int XYb = info.xy_cells * info.xy_cells;
-  std::vector<float> render4(n * 4 * plane, 0.0f), fov2(n * 3);
+  std::vector<float> render4(stage2 ? n * 4 * plane : 0, 0.0f), fov2(n * 3);
   for (int k = 0; k < n; ++k) {
     MrcNetCropTrace& tr = res.crops[k];
     const float* rot = &s1.rot_logits[static_cast<size_t>(k) * Kb];
@@ -192,6 +219,10 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     Pose& classified = tr.rotated_cam_from_model_classified;
     classified.R = grid_->Rotation(tr.rot_bin);
     classified.t = DecodeSite(tr.tau0, tr.K_roi, S);
+    if (!stage2) {
+      tr.cam_from_model = UndoInplaneRotation(geos[k].rotated_cam_from_cam, classified);
+      continue;
+    }
     const ShadedRender r = renderer_.Render(det.obj_id, classified, tr.K_roi, S);
     tr.render_rect = BoxMapFromSilhouette(r.mask, S, 0.125);
     const std::vector<float> map = RasterizeBoxMap(tr.render_rect, S);
@@ -205,14 +236,16 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
       tr.render_pixels += r.mask[i];
     }
     const Eigen::Vector3d& t0 = classified.t;
-    tr.fov2 = {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
+    if (persp_correction_)  // else (0, 0, 0)
+      tr.fov2 = {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
     for (int c = 0; c < 3; ++c) fov2[k * 3 + c] = static_cast<float>(tr.fov2[c]);
   }
   const auto t_render = Clock::now();
-  const Stage2Output s2 = nets_->Stage2(det.obj_id, n, s1, render4, fov2);
+  Stage2Output s2;
+  if (stage2) s2 = nets_->Stage2(det.obj_id, n, s1, render4, fov2);
   const auto t_s2 = Clock::now();
 
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; stage2 && k < n; ++k) {
     MrcNetCropTrace& tr = res.crops[k];
     for (int c = 0; c < 6; ++c) tr.rot6d[c] = s2.rot6d[k * 6 + c];
     tr.z_res = s2.z_res[k];

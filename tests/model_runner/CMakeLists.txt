@@ -9,6 +9,7 @@ add_library(bopeval_test_not_a_plugin MODULE test_not_a_plugin.cc)
 find_package(ZLIB REQUIRED)
 bopeval_add_test(model_runner_test
   SOURCES runner_test.cc mrcnet/geometry_test.cc mrcnet/mrcnet_fixture_test.cc
+          mrcnet/mrcnet_switches_test.cc
   LIBS bopeval_model_runner bopeval_dataset bopeval_render ZLIB::ZLIB fmt::fmt)
 target_compile_definitions(model_runner_test PRIVATE
   BOPEVAL_TEST_PLUGIN="$<TARGET_FILE:bopeval_test_runner_plugin>"
