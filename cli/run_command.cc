@@ -35,8 +35,10 @@ class RunCommand : public Command {
  public:
   explicit RunCommand(CLI::App* parent)
       : Command(parent, "run",
-                "Run a pose estimator (csv, command, mrcnet or a plugin's) on detections -> CSV") {
-    app_->add_option("--runner", a_.runner, "Runner name: csv, command, mrcnet, or a plugin's")
+                "Run a pose estimator (csv, command, mrcnet, clf-ceiling or a plugin's) on "
+                "detections -> CSV") {
+    app_->add_option("--runner", a_.runner,
+                     "Runner name: csv, command, mrcnet, clf-ceiling, or a plugin's")
         ->required();
     app_->add_option("--datasets-path", a_.run.datasets_path, "Folder holding the BOP datasets")
         ->required()
@@ -51,7 +53,8 @@ class RunCommand : public Command {
         ->required()
         ->check(CLI::ExistingFile);
     app_->add_option("--model", a_.run.model,
-                     "Runner model: mrcnet = export folder (model.json), csv = predictions CSV");
+                     "Runner model: mrcnet = export folder (model.json), clf-ceiling = optional "
+                     "export folder (its grids), csv = predictions CSV");
     app_->add_option("--tta", a_.tta, "Test-time augmentation (4 in-plane rotations): on|off")
         ->check(CLI::IsMember({"on", "off"}))
         ->capture_default_str();
@@ -62,7 +65,11 @@ class RunCommand : public Command {
     app_->add_option("--errors", a_.errors, "Error types of --eval")->capture_default_str();
     app_->add_option("--plugin", a_.plugins, "Runner plugin (shared library), repeatable")
         ->check(CLI::ExistingFile);
-    app_->add_option("--option", a_.options, "Runner option key=value, repeatable");
+    app_->add_option("--option", a_.options,
+                     "Runner option key=value, repeatable (mrcnet: stage=1|2, "
+                     "persp_correction=on|off, fov_mode=official|training, backend=opencv|torch; "
+                     "clf-ceiling: K=576|1944|4608, input_size, xy_cells, depth_bins, "
+                     "depth_range=near,far; command: command, out)");
     AddThreadsAndQuiet();
     app_->add_flag("--skip-other-objects", a_.run.skip_other_objects,
                    "Drop detections of objects that are not the dataset's (official MRC-Net "

@@ -1,14 +1,14 @@
 # Pose-estimation runners (`bopeval run`): the runner/plugin API, detections, the csv and
-# command runners and MRC-Net through OpenCV dnn.
-# One library for the folder: the API, registry, csv/command runners and driver here, MRC-Net
-# in mrcnet/ (its export script in mrcnet/export/).
+# command runners, MRC-Net through OpenCV dnn and its classification ceiling (clf-ceiling).
+# One library for the folder: the API, registry, csv/command/clf-ceiling runners and driver
+# here, MRC-Net in mrcnet/ (its export script in mrcnet/export/).
 add_library(bopeval_model_runner
-  csv_runner.cc driver.cc registry.cc runner_options.cc
+  csv_runner.cc driver.cc registry.cc runner_options.cc clf_ceiling_runner.cc
   mrcnet/crop.cc mrcnet/mrcnet_model.cc mrcnet/mrcnet_runner.cc mrcnet/rotation6d.cc
   mrcnet/shaded_render.cc mrcnet/site.cc mrcnet/so3_grid.cc)
 target_include_directories(bopeval_model_runner PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_model_runner
-  PUBLIC bopeval_dataset bopeval_render
+  PUBLIC bopeval_dataset bopeval_render bopeval_symmetry
   PRIVATE opencv::dnn opencv::imgproc opencv::imgcodecs opencv::core fmt::fmt TBB::tbb
           ${CMAKE_DL_LIBS})
 

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "core/input_error.h"
+#include "model_runner/clf_ceiling_runner.h"
 #include "model_runner/csv_runner.h"
 #include "model_runner/mrcnet/mrcnet_runner.h"
 
@@ -19,6 +20,10 @@ void RegisterBuiltinRunners(RunnerRegistry* registry) {
   registry->Register(
       "mrcnet", [] { return std::make_unique<MrcNetRunner>(); },
       "MRC-Net (CVPR 2024) through OpenCV dnn: --model DIR (export_mrcnet.py output)");
+  registry->Register(
+      "clf-ceiling", [] { return std::make_unique<ClfCeilingRunner>(); },
+      "MRC-Net classification ceiling, no network: the GT snapped to the nearest rotation bin "
+      "(symmetry-aware), xy cell and depth bin (--option K=576|1944|4608, or --model DIR)");
 }
 
 void LoadRunnerPlugin(const std::filesystem::path& library, RunnerRegistry* registry) {

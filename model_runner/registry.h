@@ -7,7 +7,7 @@
 
 namespace bopeval {
 
-// Registers the built-in runners: "csv", "command" and "mrcnet".
+// Registers the built-in runners: "csv", "command", "mrcnet" and "clf-ceiling".
 void RegisterBuiltinRunners(RunnerRegistry* registry);
 
 // dlopen()s a runner plugin and calls its bopeval_register_runners(registry). The library

@@ -9,9 +9,10 @@ DepthRange DepthRangeForDataset(const std::string& dataset) {
   if (dataset == "itodd") return {0.01, 1.85};
   if (dataset == "ycbv") return {0.03, 2.00};
   if (dataset == "lmo") return {0.01, 2.15};
+  if (dataset == "synth") return {0.05, 1.25};  // export/reference.py DEPTH_RANGES
   throw std::invalid_argument("MRC-Net has no depth range for dataset '" + dataset +
-                              "' (known: tless, itodd, ycbv, lmo; give depth_range in the model "
-                              "JSON)");
+                              "' (known: tless, itodd, ycbv, lmo, synth; give depth_range in "
+                              "the model JSON)");
 }
 
 double DepthBinCentre(int i, const DepthRange& range, int num_bins) {

@@ -21,7 +21,8 @@ struct DepthRange {
 };
 
 // The official per-dataset ranges: tless [0.05, 1.70], itodd [0.01, 1.85], ycbv [0.03, 2.00],
-// lmo [0.01, 2.15]. Throws std::invalid_argument for other names.
+// lmo [0.01, 2.15]; and bopeval's synthetic dataset `synth` [0.05, 1.25] (the range of
+// export/reference.py). Throws std::invalid_argument for other names.
 DepthRange DepthRangeForDataset(const std::string& dataset);
 
 // Centre of depth bin i (0-based) of num_bins bins over range.

@@ -31,3 +31,9 @@ if(BOPEVAL_HAVE_TORCH)
     SOURCES mrcnet/torch_backend_test.cc
     LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
 endif()
+
+# The clf-ceiling runner (model_runner/clf_ceiling_runner.h): rotation bins, translation
+# cells, options, and its BOP'19 AR per K on a small synthetic dataset.
+bopeval_add_test(clf_ceiling_test
+  SOURCES clf_ceiling_test.cc
+  LIBS bopeval_model_runner bopeval_synth bopeval_eval bopeval_dataset fmt::fmt)
