@@ -9,6 +9,7 @@ add_library(bopeval_test_not_a_plugin MODULE test_not_a_plugin.cc)
 find_package(ZLIB REQUIRED)
 bopeval_add_test(model_runner_test
   SOURCES runner_test.cc mrcnet/geometry_test.cc mrcnet/mrcnet_fixture_test.cc
+          mrcnet/mrcnet_switches_test.cc
   LIBS bopeval_model_runner bopeval_dataset bopeval_render ZLIB::ZLIB fmt::fmt)
 target_compile_definitions(model_runner_test PRIVATE
   BOPEVAL_TEST_PLUGIN="$<TARGET_FILE:bopeval_test_runner_plugin>"
@@ -30,3 +31,9 @@ if(BOPEVAL_HAVE_TORCH)
     SOURCES mrcnet/torch_backend_test.cc
     LIBS bopeval_model_runner bopeval_dataset bopeval_render fmt::fmt)
 endif()
+
+# The clf-ceiling runner (model_runner/clf_ceiling_runner.h): rotation bins, translation
+# cells, options, and its BOP'19 AR per K on a small synthetic dataset.
+bopeval_add_test(clf_ceiling_test
+  SOURCES clf_ceiling_test.cc
+  LIBS bopeval_model_runner bopeval_synth bopeval_eval bopeval_dataset fmt::fmt)
