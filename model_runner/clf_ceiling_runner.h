@@ -35,6 +35,7 @@
 #include "core/pose.h"
 #include "dataset/model.h"
 #include "dataset/scene.h"
+#include "model_runner/mrcnet/rotation_labels.h"
 #include "model_runner/mrcnet/site.h"
 #include "model_runner/mrcnet/so3_grid.h"
 #include "model_runner/runner.h"
@@ -62,43 +63,6 @@ struct ClfCeilingSettings {
 // Throws std::invalid_argument for an unknown key or a bad value ("runner clf-ceiling: ..."),
 // InputError for a bad model.json or one exported for another dataset.
 ClfCeilingSettings ParseClfCeilingSettings(const RunnerConfig& config);
-
-// The symmetry-aware rotation quantiser of spec §8 for one object on one grid.
-class SymmetricBinQuantizer {
- public:
-  struct Match {
-    int bin = 0;
-    double distance = 0;  // d_k, mm
-    int symmetry = 0;     // index into symmetries()
-  };
-
-  SymmetricBinQuantizer(const So3Grid& grid, const ObjectModel& model, const ModelInfo& info,
-                        int max_vertices = kClfCeilingMaxVertices);
-
-  // The bin with the smallest d_k (first on ties). Exact, but d_k is computed only for the bins
-  // whose lower bound mean|e|^2 / max|e| (closed form) does not exceed the best d_k found.
-  Match Nearest(const Eigen::Matrix3d& R_gt) const;
-  // Every bin's d_k and chosen symmetry (brute force; for tests).
-  std::vector<Match> AllBins(const Eigen::Matrix3d& R_gt) const;
-
-  const std::vector<Pose>& symmetries() const { return symmetries_; }
-  const Points3& vertices() const { return vertices_; }  // the subsample d_k averages over
-  const Eigen::Matrix3d& sigma() const { return sigma_; }
-
- private:
-  // Symmetry choice for bin k given M_s = R_gt R_s (3x3 blocks of m, one per symmetry).
-  int BestSymmetry(int k, const std::vector<Eigen::Matrix3d>& m) const;
-  double Distance(const Eigen::Matrix3d& delta, const Eigen::Vector3d& c) const;
-
-  std::vector<Eigen::Matrix3d> bins_;      // R_k
-  std::vector<Eigen::Matrix3d> bins_sig_;  // R_k Sigma (tr(Sigma R_k^T M) = <M, R_k Sigma>_F)
-  std::vector<Pose> symmetries_;
-  Eigen::Matrix3d sigma_;      // all vertices
-  Points3 vertices_;           // subsample
-  Eigen::Matrix3d sub_sigma_;  // subsample: sum v v^T / n
-  Eigen::Vector3d sub_mean_;   // subsample mean
-  double sub_radius_ = 0;      // max |v| of the subsample
-};
 
 // The quantised translation of one GT translation in one crop (K_roi, crop size S).
 struct QuantizedTranslation {

@@ -1,12 +1,13 @@
-// Symmetry-aware distances between a GT rotation and every bin of the SO(3) grid: the rotation
-// soft labels of MRC-Net training (spec data_specs/mrcnet_inference.md §8, shared/specs
-// mrcnet.md §8), also what a perfect classifier would output (the nearest bin).
+// Symmetry-aware distances between a GT rotation and the bins of the SO(3) grid (spec
+// shared/specs/mrcnet.md §8): the rotation soft labels of MRC-Net training
+// (training_samples.h) and the bin a perfect classifier would output (the clf-ceiling
+// runner).
 //
 // For GT rotation R_gt and bin k: the object symmetry s (bop_toolkit's discretisation,
-// identity first) that best aligns R_gt R_s with R_k, i.e. maximises tr(Σ (R_gt R_s)^T R_k)
-// with Σ the vertices' second-moment matrix (the least-squares alignment of the vertices),
-// then d_k = mean over the vertices of |R_gt (R_s v + t_s) - R_k v|, and the soft label
-// exp(-d_k / (0.03 diameter)).
+// max_sym_disc_step 0.01, identity first) that maximises tr(Σ R_k^T R_gt R_s), Σ the second
+// moment of the mesh vertices (the official utils.top_matched_pose), then
+// d_k = mean over the vertices of |R_gt (R_s v + t_s) - R_k v| and label_k = exp(-d_k / (0.03
+// diameter)).
 #pragma once
 
 #include <Eigen/Core>
@@ -18,34 +19,48 @@
 
 namespace bopeval {
 
-struct RotationLabelModel {
-  Eigen::Matrix<double, 3, Eigen::Dynamic> vertices;  // (a deterministic subsample of) the mesh
-  Eigen::Matrix3d second_moment = Eigen::Matrix3d::Identity();  // Σ = sum v v^T / n
-  std::vector<Pose> symmetries;                                 // model_from_model_sym
-  double diameter = 0.0;
+// d_k averages over every ceil(N / 1000)-th vertex (at most 1000); Σ uses all vertices.
+inline constexpr int kRotationLabelMaxVertices = 1000;
+
+// The symmetry-aware rotation quantiser of spec §8 for one object on one grid.
+class SymmetricBinQuantizer {
+ public:
+  struct Match {
+    int bin = 0;
+    double distance = 0;  // d_k, mm
+    int symmetry = 0;     // index into symmetries()
+  };
+
+  SymmetricBinQuantizer(const So3Grid& grid, const ObjectModel& model, const ModelInfo& info,
+                        int max_vertices = kRotationLabelMaxVertices);
+
+  // The bin with the smallest d_k (first on ties). Exact, but d_k is computed only for the bins
+  // whose lower bound mean|e|^2 / max|e| (closed form) does not exceed the best d_k found.
+  Match Nearest(const Eigen::Matrix3d& R_gt) const;
+  // Every bin's d_k and chosen symmetry (the soft labels need all of them).
+  std::vector<Match> AllBins(const Eigen::Matrix3d& R_gt) const;
+
+  const std::vector<Pose>& symmetries() const { return symmetries_; }
+  const Points3& vertices() const { return vertices_; }  // the subsample d_k averages over
+  const Eigen::Matrix3d& sigma() const { return sigma_; }
+
+ private:
+  // Symmetry choice for bin k given M_s = R_gt R_s (3x3 blocks of m, one per symmetry).
+  int BestSymmetry(int k, const std::vector<Eigen::Matrix3d>& m) const;
+  double Distance(const Eigen::Matrix3d& delta, const Eigen::Vector3d& c) const;
+
+  std::vector<Eigen::Matrix3d> bins_;      // R_k
+  std::vector<Eigen::Matrix3d> bins_sig_;  // R_k Sigma (tr(Sigma R_k^T M) = <M, R_k Sigma>_F)
+  std::vector<Pose> symmetries_;
+  Eigen::Matrix3d sigma_;      // all vertices
+  Points3 vertices_;           // subsample
+  Eigen::Matrix3d sub_sigma_;  // subsample: sum v v^T / n
+  Eigen::Vector3d sub_mean_;   // subsample mean
+  double sub_radius_ = 0;      // max |v| of the subsample
 };
 
-// Every step-th vertex so that at most max_vertices remain (all when max_vertices <= 0); the
-// symmetries of SymmetryTransformations(info) (symmetry/symmetry.h).
-RotationLabelModel MakeRotationLabelModel(const ObjectModel& mesh, const ModelInfo& info,
-                                          int max_vertices = 1000);
-
-struct BinDistances {
-  std::vector<double> distance;  // d_k (mm), one per bin
-  std::vector<int> symmetry;     // the s chosen for bin k (index into model.symmetries)
-  int nearest = 0;               // argmin d_k (first on ties)
-};
-
-BinDistances SymmetryAwareBinDistances(const So3Grid& grid,
-                                       const std::vector<Eigen::Matrix3d>& bin_rotations,
-                                       const Eigen::Matrix3d& R_gt,
-                                       const RotationLabelModel& model);
-
-// grid.Rotation(k) for every bin.
-std::vector<Eigen::Matrix3d> BinRotations(const So3Grid& grid);
-
-// exp(-d / (sigma_fraction diameter)), sigma_fraction = 0.03 (the paper's σ).
-std::vector<float> SoftRotationLabels(const BinDistances& d, double diameter,
-                                      double sigma_fraction = 0.03);
+// exp(-d_k / (sigma_fraction diameter)) per bin, sigma_fraction = 0.03 (the paper's σ).
+std::vector<float> SoftRotationLabels(const std::vector<SymmetricBinQuantizer::Match>& bins,
+                                      double diameter, double sigma_fraction = 0.03);
 
 }  // namespace bopeval

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -116,7 +117,8 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
   const int cells = opt.xy_cells;
   const int cell_px = S / cells;
   const So3Grid grid(So3Grid::NsideForBins(opt.num_rotation_bins));
-  const std::vector<Eigen::Matrix3d> bins = BinRotations(grid);
+  std::vector<Eigen::Matrix3d> bins(grid.num_bins());
+  for (int k = 0; k < grid.num_bins(); ++k) bins[k] = grid.Rotation(k);
   const int Kb = grid.num_bins();
 
   // Objects: meshes, label models, renders.
@@ -126,7 +128,8 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
   if (obj_ids.empty())
     for (const auto& [id, mi] : models_info) obj_ids.push_back(id);
   std::map<int, int> decoder;
-  std::map<int, RotationLabelModel> label_models;
+  std::map<int, std::unique_ptr<SymmetricBinQuantizer>> quantizers;
+  std::map<int, double> diameters;
   ShadedRenderer renderer;
   for (size_t i = 0; i < obj_ids.size(); ++i) {
     const int id = obj_ids[i];
@@ -136,7 +139,9 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
     decoder[id] = static_cast<int>(i);
     const ObjectModel mesh =
         LoadPlyModel(opt.dataset_dir / opt.mesh_folder / fmt::format("obj_{:06d}.ply", id), id);
-    label_models[id] = MakeRotationLabelModel(mesh, mi->second, opt.max_vertices);
+    quantizers[id] =
+        std::make_unique<SymmetricBinQuantizer>(grid, mesh, mi->second, opt.max_vertices);
+    diameters[id] = mi->second.diameter;
     renderer.AddModel(mesh);
   }
 
@@ -200,7 +205,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
       if (x1 - x0 < 2.0) x1 = x0 + 2.0;
       if (y1 - y0 < 2.0) y1 = y0 + 2.0;
       const CropBox box = MakeCropBox({x0, y0, x1 - x0, y1 - y0}, bgr.width, bgr.height);
-      const RotationLabelModel& lm = label_models.at(inst.gt.obj_id);
+      const SymmetricBinQuantizer& quantizer = *quantizers.at(inst.gt.obj_id);
 
       Sample s;
       s.obj_index = decoder.at(inst.gt.obj_id);
@@ -236,18 +241,21 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
         const Pose gt{Rz * inst.gt.cam_from_model.R, Rz * inst.gt.cam_from_model.t};
         const Eigen::Vector3d tau = EncodeSite(gt.t, g.K_roi, S);
         for (int c = 0; c < 3; ++c) s.tau.push_back(static_cast<float>(tau[c]));
-        const BinDistances d = SymmetryAwareBinDistances(grid, bins, gt.R, lm);
-        const std::vector<float> labels = SoftRotationLabels(d, lm.diameter);
-        for (int j = 0; j < Kb; ++j)
+        const std::vector<SymmetricBinQuantizer::Match> d = quantizer.AllBins(gt.R);
+        const std::vector<float> labels = SoftRotationLabels(d, diameters.at(inst.gt.obj_id));
+        int nearest = 0;
+        for (int j = 0; j < Kb; ++j) {
           s.rot_label[static_cast<size_t>(k) * Kb + j] = ToByte(255.0 * labels[j]);
-        s.rot_nearest.push_back(d.nearest);
+          if (d[j].distance < d[nearest].distance) nearest = j;
+        }
+        s.rot_nearest.push_back(nearest);
 
         // The classified pose of the stage-2 input.
         std::vector<int> order(Kb);
         for (int j = 0; j < Kb; ++j) order[j] = j;
         std::partial_sort(
             order.begin(), order.begin() + std::min(8, Kb), order.end(), [&](int a, int c) {
-              return d.distance[a] < d.distance[c] || (d.distance[a] == d.distance[c] && a < c);
+              return d[a].distance < d[c].distance || (d[a].distance == d[c].distance && a < c);
             });
         const int rank = rng.Bernoulli(0.5) ? 0 : rng.UniformInt(1, std::min(7, Kb - 1));
         const int bin = order[rank];
@@ -281,7 +289,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
           s.tau0.push_back(static_cast<float>(tau0[c]));
         }
         // Targets: the symmetric GT closest to the render's rotation.
-        const Pose& sym = lm.symmetries[d.symmetry[bin]];
+        const Pose& sym = quantizer.symmetries()[d[bin].symmetry];
         const Pose target = gt * sym;
         const Eigen::Vector3d tau_reg = EncodeSite(target.t, g.K_roi, S);
         const Eigen::Matrix3d dR = target.R * bins[bin].transpose();

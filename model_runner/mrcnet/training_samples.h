@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "model_runner/mrcnet/crop.h"
+#include "model_runner/mrcnet/rotation_labels.h"
 #include "model_runner/mrcnet/site.h"
 
 namespace bopeval {
@@ -51,7 +52,7 @@ struct MrcNetSampleOptions {
   double min_visib_fract = 0.2;  // instances less visible are skipped
   double box_jitter = 0.04;      // sigma of the box corner jitter, fraction of the box size
   std::uint64_t seed = 1;
-  int max_vertices = 500;  // vertices used by the rotation labels
+  int max_vertices = kRotationLabelMaxVertices;  // vertices of the rotation labels' d_k
   bool quiet = false;
   // Throws std::invalid_argument for inconsistent sizes.
   void Check() const;

@@ -37,3 +37,9 @@ endif()
 bopeval_add_test(clf_ceiling_test
   SOURCES clf_ceiling_test.cc
   LIBS bopeval_model_runner bopeval_synth bopeval_eval bopeval_dataset fmt::fmt)
+
+# MRC-Net training samples (model_runner/mrcnet/training_samples.h) on a small synthetic
+# train_pbr split.
+bopeval_add_test(mrcnet_training_test
+  SOURCES mrcnet/training_samples_test.cc
+  LIBS bopeval_model_runner bopeval_synth bopeval_dataset TBB::tbb fmt::fmt)

@@ -654,6 +654,49 @@ TEST(SynthDataset, DeterministicAcrossRunsAndThreadCounts) {
   EXPECT_NE(a.at("results/synth_det-test.csv"), c.at("results/synth_det-test.csv"));
 }
 
+// --random-appearance (training images) changes the colours only: the same poses, depth,
+// masks and GT info, different rgb, and the test-split look stays the default.
+TEST(SynthDataset, RandomAppearanceChangesOnlyTheColours) {
+  auto run = [](const std::string& name, bool random) {
+    const fs::path root = TempDir(name);
+    SynthOptions o;
+    o.seed = 3;
+    o.num_scenes = 1;
+    o.images_per_scene = 3;
+    o.width = 160;
+    o.height = 120;
+    o.fx = o.fy = 143.0;
+    o.split = "train_pbr";
+    o.random_appearance = random;
+    WriteSynthDataset(root, "look", o);
+    return Tree(root);
+  };
+  const auto plain = run("look_plain", false);
+  const auto random = run("look_random", true);
+  ASSERT_EQ(plain.size(), random.size());
+  int rgb_differs = 0;
+  for (const auto& [path, bytes] : plain) {
+    ASSERT_TRUE(random.count(path)) << path;
+    if (path.find("/rgb/") != std::string::npos) {
+      rgb_differs += random.at(path) != bytes;
+    } else if (path != "look/bopeval_synth.json") {
+      EXPECT_TRUE(random.at(path) == bytes) << path << " differs";
+    }
+  }
+  EXPECT_EQ(rgb_differs, 3);
+  EXPECT_NE(plain.at("look/bopeval_synth.json").find("\"split\": \"train_pbr\""),
+            std::string::npos);
+  EXPECT_NE(random.at("look/bopeval_synth.json").find("\"random_appearance\": true"),
+            std::string::npos);
+  EXPECT_THROW(
+      [] {
+        SynthOptions o;
+        o.split = "../x";
+        WriteSynthDataset(TempDir("look_bad"), "look", o);
+      }(),
+      std::invalid_argument);
+}
+
 TEST(SynthDataset, RefusesToOverwriteAForeignFolder) {
   const fs::path root = TempDir("foreign");
   fs::create_directories(root / "lmo");
