@@ -128,7 +128,7 @@ int PositiveInt(const Json& c, const std::string& key, const fs::path& file,
 }  // namespace
 
 std::string HashText(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (unsigned char c : text) {
     h ^= c;
     h *= 1099511628211ull;
@@ -136,11 +136,9 @@ std::string HashText(const std::string& text) {
   return fmt::format("{:016x}", h);
 }
 
-Json ResolveTrainingConfig(const Json& defaults, const Json& variant_train, const fs::path& file,
-                           const std::string& field) {
-  Json c = DefaultTraining();
-  Merge(&c, defaults, file, "training");
-  Merge(&c, variant_train, file, field);
+namespace {
+
+void CheckTraining(const Json& c, const fs::path& file, const std::string& field) {
   if (c["labels"] != "soft" && c["labels"] != "hard")
     Fail(file, field + ".labels", "expected \"soft\" or \"hard\"");
   const Json& k = c["K"];
@@ -162,6 +160,19 @@ Json ResolveTrainingConfig(const Json& defaults, const Json& variant_train, cons
   if (!c["widths"].is_object()) Fail(file, field + ".widths", "expected an object");
   for (const char* key : {"seed", "scenes", "images", "objects"})
     PositiveInt(c["data"], key, file, field + ".data");
+}
+
+}  // namespace
+
+Json ResolveTrainingConfig(const Json& defaults, const Json& variant_train, const fs::path& file,
+                           const std::string& field) {
+  Json c = DefaultTraining();
+  if (!defaults.is_null()) {
+    Merge(&c, defaults, file, "training");
+    CheckTraining(c, file, "training");
+  }
+  Merge(&c, variant_train, file, field);
+  CheckTraining(c, file, field);
   return c;
 }
 

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ablation/training.h"
 #include "cli/command.h"
 #include "core/input_error.h"
 #include "dataset/detections.h"
@@ -301,6 +302,77 @@ TEST(Ablation, BadConfigNamesTheField) {
   c = BaseConfig();
   c["variants"][0]["plugin"] = "no_such_plugin.so";
   ExpectBadConfig(c, "variants[0].plugin", "no such file");
+}
+
+// "train", "seeds", "training", "synth" and "cache" (ablation/training.h): parsed with every
+// default filled in, bad values named by field, before anything runs.
+TEST(Ablation, TrainedVariantsParseAndBadTrainingNamesTheField) {
+  Json c = BaseConfig();
+  c["training"] = {{"steps", 50}, {"data", {{"scenes", 2}}}};
+  c["variants"].push_back(
+      {{"name", "soft"}, {"runner", "mrcnet"}, {"train", {{"K", 1944}}}, {"seeds", {1, 2}}});
+  c["variants"].push_back({{"name", "hard"},
+                           {"runner", "mrcnet"},
+                           {"tta", false},
+                           {"train", {{"labels", "hard"}, {"persp_correction", false}}}});
+  const AblationConfig a = LoadAblationConfig(WriteConfig(c, "trained.json"));
+  const AblationVariant& soft = a.variants[a.variants.size() - 2];
+  const AblationVariant& hard = a.variants.back();
+  EXPECT_EQ(soft.seeds, (std::vector<int>{1, 2}));
+  EXPECT_EQ(soft.train["K"], 1944);
+  EXPECT_EQ(soft.train["labels"], "soft");
+  EXPECT_EQ(soft.train["steps"], 50);            // the config's "training"
+  EXPECT_EQ(soft.train["data"]["scenes"], 2);    // merged into the data defaults
+  EXPECT_EQ(soft.train["data"]["images"], 20);   // default
+  EXPECT_EQ(soft.train["input_size"], 64);       // default
+  EXPECT_EQ(hard.seeds, (std::vector<int>{1}));  // one seed when none is given
+  EXPECT_EQ(hard.train["K"], 576);
+  EXPECT_EQ(hard.train["persp_correction"], false);
+  EXPECT_TRUE(a.variants[0].train.is_null());
+
+  auto bad = [&](auto edit, const std::string& field, const std::string& what) {
+    Json b = c;
+    edit(b);
+    ExpectBadConfig(b, field, what);
+  };
+  const size_t last = c["variants"].size() - 1;
+  const std::string v = "variants[" + std::to_string(last) + "]";
+  bad([&](Json& b) { b["variants"][last]["train"]["K"] = 1000; }, v + ".train.K",
+      "576, 1944 or 4608");
+  bad([&](Json& b) { b["variants"][last]["train"]["labels"] = "fuzzy"; }, v + ".train.labels",
+      "soft");
+  bad([&](Json& b) { b["variants"][last]["train"]["epochs"] = 3; }, v + ".train.epochs",
+      "unknown key");
+  bad(
+      [&](Json& b) {
+        b["variants"][last]["train"]["data"] = {{"scenes", 0}};
+      },
+      v + ".train.data.scenes", "positive integer");
+  bad([&](Json& b) { b["variants"][last]["train"]["input_size"] = 48; }, v + ".train.input_size",
+      "multiple of 32");
+  bad([&](Json& b) { b["variants"][last]["seeds"] = {1, 1}; }, v + ".seeds", "distinct");
+  bad([&](Json& b) { b["variants"][0]["seeds"] = {1}; }, "variants[0].seeds", "needs \"train\"");
+  bad([&](Json& b) { b["variants"][last]["runner"] = "csv"; }, v + ".runner", "runs mrcnet");
+  bad([&](Json& b) { b["variants"][last]["model"] = "x"; }, v + ".model", "its training");
+  bad([&](Json& b) { b["training"]["lr"] = -1; }, "training.lr", "positive number");
+  bad(
+      [&](Json& b) {
+        b["variants"][last]["name"] = "soft-s1";
+        b["variants"][last - 1]["name"] = "soft";
+      },
+      v + ".name", "duplicate");
+  bad([&](Json& b) { b["synth"] = {{"seed", 1}}; }, "datasets_path", "not with \"synth\"");
+  bad(
+      [&](Json& b) {
+        b.erase("datasets_path");
+        b.erase("dataset");
+        b.erase("detections");
+        b["synth"] = {{"scenes", -1}};
+      },
+      "synth.scenes", "positive integer");
+  // The cache key is FNV-1a 64 (stable across runs and machines).
+  EXPECT_EQ(HashText(""), "cbf29ce484222325");
+  EXPECT_EQ(HashText("a"), "af63dc4c8601ec8c");
 }
 
 TEST(Ablation, RunnerOptionErrorNamesTheVariant) {
