@@ -2,7 +2,8 @@
 """Train MRC-Net (reduced size) on samples written by `bopeval mrcnet-samples`.
 
     train_mrcnet.py --samples DIR --out CKPT.pth [--labels soft|hard] [--persp-correction on|off]
-        [--seed N] [--steps N] [--batch N] [--lr X] [--threads N] [--widths JSON] [--quiet]
+        [--seed N] [--steps N] [--batch N] [--lr X] [--threads N] [--widths JSON]
+        [--rot-loss focal|ce] [--quiet]
 
 The network is the official MRC-Net architecture (../export/mrcnet_net.py) at the sizes of
 --widths (default: ResNet base 8, one block per stage, 16 embedding / r8 / trunk channels,
@@ -12,7 +13,8 @@ rotated crops, and trains both stages at once:
 
 * stage 1 on the crops: rotation logits against the symmetry-aware soft labels
   exp(-d_k / (0.03 diameter)) (or, --labels hard, the one-hot of their argmax) with the sigmoid
-  focal loss (exponent 2, positive weight 10, negative weight 0.1); depth and xy logits against
+  focal loss (exponent 2, positive weight 10, negative weight 0.1; --rot-loss ce: softmax
+  cross-entropy against the labels normalised to sum 1); depth and xy logits against
   Gaussian soft labels (depth: softmax of -(tau_z - centre)^2 / (0.5 bin)^2; xy: softmax of
   -4 cells^2 |tau_xy + 0.5 - cell centre|^2) or the one-hot of the nearest bin / the cell
   holding tau, with the softmax focal loss (exponent 2); the visible mask with BCE;
@@ -99,6 +101,9 @@ def main():
     ap.add_argument('--warmup', type=int, default=100)
     ap.add_argument('--threads', type=int, default=2)
     ap.add_argument('--widths', default='', help='JSON object of Widths fields')
+    ap.add_argument('--rot-loss', choices=['focal', 'ce'], default='focal',
+                    help='rotation classification loss: the official sigmoid focal loss '
+                         '(default) or softmax cross-entropy against the normalised labels')
     ap.add_argument('--quiet', action='store_true')
     a = ap.parse_args()
 
@@ -166,7 +171,9 @@ def main():
             z_t = F.one_hot(zi, zbins).float()
             xy_t = F.one_hot(row * cells + col, cells * cells).float()
         losses = dict(
-            rot_clf=sigmoid_focal(rot, rot_t),
+            rot_clf=(sigmoid_focal(rot, rot_t) if a.rot_loss == 'focal' else
+                     -(rot_t / rot_t.sum(1, keepdim=True).clamp_min(1e-6) *
+                       F.log_softmax(rot, 1)).sum(1).mean()),
             z_clf=softmax_focal(z, z_t),
             xy_clf=softmax_focal(xy, xy_t),
             mask=F.binary_cross_entropy_with_logits(mask[:, 0], t('mask')))
@@ -194,7 +201,7 @@ def main():
     train_s = time.time() - t0
     info = dict(widths=asdict(wd), obj_ids=obj_ids, depth_range=[near, far],
                 fov_mode=meta['fov_mode'], persp_correction=a.persp_correction == 'on',
-                training=dict(labels=a.labels, seed=a.seed, steps=a.steps, batch=a.batch,
+                training=dict(labels=a.labels, rot_loss=a.rot_loss, seed=a.seed, steps=a.steps, batch=a.batch,
                               lr=a.lr, warmup=a.warmup, threads=a.threads,
                               samples=meta))
     info['widths']['blocks'] = list(info['widths']['blocks'])
