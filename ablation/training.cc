@@ -253,6 +253,17 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, int
   const fs::path model_dir = cache_dir / ("model-" + HashText(model_key.dump()));
   m.checkpoint = model_dir / "model.pth";
   m.export_dir = model_dir / "export";
+  const bool need_python = !Done(model_dir / "trained") || !Done(m.export_dir / "done");
+  if (need_python) {
+    try {
+      RunProcess({py.string(), "-c", "import torch, onnx, numpy"});
+    } catch (const std::runtime_error&) {
+      throw std::runtime_error(fmt::format(
+          "training needs Python with torch, onnx and numpy: {} cannot import them (Debian: "
+          "apt-get install python3-torch python3-onnx python3-numpy; or set BOPEVAL_PYTHON)",
+          py.string()));
+    }
+  }
   if (!Done(model_dir / "trained")) {
     m.cached = false;
     fs::create_directories(model_dir);
