@@ -313,15 +313,15 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
   Json list = Json::array();
   std::string md = "| variant | seeds | ";
   std::string tex =
-      "\\begin{tabular}{lc" + std::string(cols.size(), 'c') + "r}\n\\hline\nVariant & Seeds";
+      "\\begin{tabular}{lc" + std::string(cols.size(), 'c') + "rr}\n\\hline\nVariant & Seeds";
   for (const Column& c : cols) {
     md += std::string(c.md) + " | ";
     tex += std::string(" & ") + c.tex;
   }
-  md += "train (s) |\n|---|---|";
+  md += "train (s) | run (s) |\n|---|---|";
   for (size_t i = 0; i < cols.size(); ++i) md += "---|";
-  md += "---|\n";
-  tex += " & Train (s) \\\\\n\\hline\n";
+  md += "---|---|\n";
+  tex += " & Train (s) & Run (s) \\\\\n\\hline\n";
   for (const AblationVariant& v : config.variants) {
     std::vector<const AblationVariantResult*> mine;
     for (const AblationVariantResult& r : rows)
@@ -360,13 +360,17 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
         tcell.replace(pm, std::string("±").size(), "$\\pm$");
       tex += " & " + tcell;
     }
-    std::vector<double> times;
-    for (const auto* r : mine) times.push_back(r->train_s);
-    const Stat tt = MeanStd(times);
+    std::vector<double> times, run_times;
+    for (const auto* r : mine) {
+      times.push_back(r->train_s);
+      run_times.push_back(r->total_time_s);
+    }
+    const Stat tt = MeanStd(times), rt = MeanStd(run_times);
     row["train_s"] = {{"mean", tt.mean}, {"std", tt.std}};
+    row["run_s"] = {{"mean", rt.mean}, {"std", rt.std}};
     const std::string tcell = v.train.is_null() ? "-" : fmt::format("{:.0f}", tt.mean);
-    md += tcell + " |\n";
-    tex += " & " + tcell + " \\\\\n";
+    md += tcell + " | " + fmt::format("{:.1f}", rt.mean) + " |\n";
+    tex += " & " + tcell + " & " + fmt::format("{:.1f}", rt.mean) + " \\\\\n";
     if (!v.train.is_null()) row["train"] = v.train;
     list.push_back(row);
   }

@@ -85,4 +85,14 @@ inline std::string ReadGzFile(const std::filesystem::path& p) {
   return out;
 }
 
+// Replaces the first occurrence of `from` in file p by `to` (throws when it is not there).
+inline void ReplaceInFile(const std::filesystem::path& p, const std::string& from,
+                          const std::string& to) {
+  std::string s = ReadFileText(p);
+  const size_t pos = s.find(from);
+  if (pos == std::string::npos) throw std::runtime_error(p.string() + ": no '" + from + "'");
+  s.replace(pos, from.size(), to);
+  WriteFileAtomic(p, s);
+}
+
 }  // namespace bopeval::test_support

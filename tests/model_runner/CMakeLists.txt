@@ -43,3 +43,10 @@ bopeval_add_test(clf_ceiling_test
 bopeval_add_test(mrcnet_training_test
   SOURCES mrcnet/training_samples_test.cc
   LIBS bopeval_model_runner bopeval_synth bopeval_dataset TBB::tbb fmt::fmt)
+
+# The trained regression fixture (tests/data/mrcnet_trained_fixture) through the binary: its AR
+# on the held-out synth test set, and `compare` failing when the preprocessing is broken.
+bopeval_add_test(mrcnet_trained_test
+  SOURCES mrcnet/mrcnet_trained_test.cc
+  LIBS bopeval_dataset fmt::fmt)
+add_dependencies(mrcnet_trained_test bopeval)

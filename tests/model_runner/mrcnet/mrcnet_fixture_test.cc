@@ -52,13 +52,7 @@ test_support::TempDir CopyModel(const std::string& name) {
   return dst;
 }
 
-void ReplaceInFile(const fs::path& p, const std::string& from, const std::string& to) {
-  std::string s = ReadFileText(p);
-  const size_t pos = s.find(from);
-  ASSERT_NE(pos, std::string::npos);
-  s.replace(pos, from.size(), to);
-  WriteFileAtomic(p, s);
-}
+using test_support::ReplaceInFile;
 
 TEST(MrcNetBadInput, ModelJsonKDoesNotMatchNetwork) {
   const test_support::TempDir tmp = CopyModel("badk");

@@ -195,13 +195,7 @@ TEST(MrcNetPerspCorrection, OffFeedsZeroFovAndFov2) {
   }
 }
 
-void ReplaceInFile(const fs::path& p, const std::string& from, const std::string& to) {
-  std::string s = ReadFileText(p);
-  const size_t pos = s.find(from);
-  ASSERT_NE(pos, std::string::npos);
-  s.replace(pos, from.size(), to);
-  WriteFileAtomic(p, s);
-}
+using test_support::ReplaceInFile;
 
 TEST(MrcNetPerspCorrection, ModelJsonDefaultAndOptionOverride) {
   const test_support::TempDir tmp("mrcnet_persp");
