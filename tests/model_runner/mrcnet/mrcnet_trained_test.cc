@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 const fs::path kTrained = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_trained_fixture";
 const fs::path kRandom = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_synth_fixture/split";
 // BOP'19 AR on `bopeval synth` (seed 1) with TTA, measured when the fixtures were made.
-constexpr double kTrainedAr = TRAINED_AR_TBD;
+constexpr double kTrainedAr = 0.047354;
 constexpr double kRandomAr = 0.018783;
 
 int Bopeval(const std::string& args, std::string* out = nullptr) {
