@@ -161,7 +161,7 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
   if (!j.is_object()) Fail(file, "", "expected a JSON object");
   CheckKeys(j,
             {"datasets_path", "dataset", "split", "split_type", "detections", "errors",
-             "skip_other_objects", "variants", "synth", "training", "cache"},
+             "skip_other_objects", "variants", "synth", "training", "cache", "baseline"},
             file, "");
   AblationConfig c;
   c.file = file;
@@ -230,6 +230,10 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
         Fail(file, fmt::format("variants[{}].name", i),
              fmt::format("duplicate variant name '{}'", row));
   }
+  c.baseline = OptionalString(j, "baseline", file, "baseline", c.variants.front().name);
+  bool found = false;
+  for (const AblationVariant& v : c.variants) found = found || v.name == c.baseline;
+  if (!found) Fail(file, "baseline", fmt::format("no variant is named '{}'", c.baseline));
   if (!c.synth.is_null()) return c;
   if (!fs::is_directory(c.run.datasets_path))
     Fail(file, "datasets_path", fmt::format("no such folder: {}", c.run.datasets_path.string()));
@@ -313,15 +317,28 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
   Json list = Json::array();
   std::string md = "| variant | seeds | ";
   std::string tex =
-      "\\begin{tabular}{lc" + std::string(cols.size(), 'c') + "rr}\n\\hline\nVariant & Seeds";
+      "\\begin{tabular}{lc" + std::string(cols.size(), 'c') + "rrr}\n\\hline\nVariant & Seeds";
   for (const Column& c : cols) {
     md += std::string(c.md) + " | ";
     tex += std::string(" & ") + c.tex;
   }
-  md += "train (s) | run (s) |\n|---|---|";
+  md += "ΔAR | train (s) | run (s) |\n|---|---|";
   for (size_t i = 0; i < cols.size(); ++i) md += "---|";
-  md += "---|---|\n";
-  tex += " & Train (s) & Run (s) \\\\\n\\hline\n";
+  md += "---|---|---|\n";
+  tex += " & $\\Delta$AR & Train (s) & Run (s) \\\\\n\\hline\n";
+  // Mean AR of each variant (for the Δ column).
+  auto mean_ar = [&](const std::string& name) {
+    std::vector<double> vals;
+    for (const AblationVariantResult& r : rows) {
+      if (r.group != name) continue;
+      const Json j = r.eval.Bop19Json();
+      if (j.contains("bop19_average_recall") && j["bop19_average_recall"].is_number())
+        vals.push_back(j["bop19_average_recall"].get<double>());
+    }
+    return MeanStd(vals);
+  };
+  const Stat base = mean_ar(config.baseline);
+  out["baseline"] = config.baseline;
   for (const AblationVariant& v : config.variants) {
     std::vector<const AblationVariantResult*> mine;
     for (const AblationVariantResult& r : rows)
@@ -369,15 +386,26 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
     row["train_s"] = {{"mean", tt.mean}, {"std", tt.std}};
     row["run_s"] = {{"mean", rt.mean}, {"std", rt.std}};
     const std::string tcell = v.train.is_null() ? "-" : fmt::format("{:.0f}", tt.mean);
-    md += tcell + " | " + fmt::format("{:.1f}", rt.mean) + " |\n";
-    tex += " & " + tcell + " & " + fmt::format("{:.1f}", rt.mean) + " \\\\\n";
+    const Stat ar = mean_ar(v.name);
+    std::string delta = "-";
+    if (ar.n > 0 && base.n > 0) {
+      const double d = 100.0 * (ar.mean - base.mean);
+      row["delta_ar"] = ar.mean - base.mean;
+      delta = v.name == config.baseline ? "0 (baseline)" : fmt::format("{:+.1f}", d);
+    }
+    md += delta + " | " + tcell + " | " + fmt::format("{:.1f}", rt.mean) + " |\n";
+    tex += " & " + delta + " & " + tcell + " & " + fmt::format("{:.1f}", rt.mean) + " \\\\\n";
     if (!v.train.is_null()) row["train"] = v.train;
     list.push_back(row);
   }
   tex += "\\hline\n\\end{tabular}\n";
   // LaTeX: '-' and digits are safe; escape '_' and '%' of variant names (none allowed: '_').
   out["variants"] = list;
-  md = "AR in %, mean ± sample std over the training seeds; train = mean training wall time.\n\n" +
+  md = "AR in %, mean ± sample std over the training seeds; ΔAR = mean AR minus the baseline's "
+       "(" +
+       config.baseline +
+       "), in points; train = mean training wall time; run = mean "
+       "inference time (the CSV's per-image times summed).\n\n" +
        md;
   const std::vector<fs::path> files = {dir / "ablation.md", dir / "ablation.tex",
                                        dir / "ablation.json"};

@@ -53,6 +53,9 @@ struct AblationConfig {
   Json synth;
   // "cache": where trained models are kept (empty: OUT/cache).
   std::filesystem::path cache_dir;
+  // "baseline": the variant the seeds table's ΔAR column is measured against (default: the
+  // first variant).
+  std::string baseline;
 };
 
 // Reads and validates a config (relative paths are relative to the config file's folder).

@@ -1,5 +1,6 @@
-// A progress line on stderr ("\r<label> 12/80"), silent when quiet or when
-// stderr is not a terminal and the task is short. Thread-safe Add().
+// Progress on stderr, "<label> 12/80 (3.1 s, ETA 17 s)": on a terminal one line rewritten in
+// place (\r) every 200 ms, otherwise (a CI log) a plain line every 10 s, and the final count
+// either way; nothing when quiet. Thread-safe Add().
 #pragma once
 
 #include <atomic>
@@ -25,6 +26,7 @@ class Progress {
   std::string label_;
   long total_;
   bool quiet_;
+  bool tty_ = false;  // stderr is a terminal: one line updated in place; else a line per 10 s
   bool finished_ = false;
   std::atomic<long> done_{0};
   std::mutex mu_;

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "core/input_error.h"
+#include "model_runner/runner_options.h"
 
 namespace bopeval {
 
@@ -35,6 +36,7 @@ void CsvRunner::LoadCsv(const std::filesystem::path& csv, const RunnerConfig& co
 }
 
 void CsvRunner::Configure(const RunnerConfig& config) {
+  CheckRunnerOptionKeys("csv", config.options, {});
   if (config.model.empty())
     throw std::invalid_argument("runner csv: --model FILE.csv (the predictions) is required");
   LoadCsv(config.model, config);
@@ -72,6 +74,7 @@ std::string Substitute(std::string cmd, const std::map<std::string, std::string>
 }  // namespace
 
 void CommandRunner::Configure(const RunnerConfig& config) {
+  CheckRunnerOptionKeys("command", config.options, {"command", "out"});
   auto it = config.options.find("command");
   if (it == config.options.end() || it->second.empty())
     throw std::invalid_argument(
@@ -86,6 +89,14 @@ void CommandRunner::Configure(const RunnerConfig& config) {
   }
   std::error_code ec;
   std::filesystem::remove(out, ec);
+  // Our own temporary CSV goes on every exit path (a failing command, a bad CSV).
+  struct RemoveTemp {
+    std::filesystem::path path;
+    ~RemoveTemp() {
+      std::error_code e;
+      if (!path.empty()) std::filesystem::remove(path, e);
+    }
+  } temp{config.options.count("out") ? std::filesystem::path() : out};
   const std::string cmd =
       Substitute(it->second, {{"detections", ShellQuote(config.detections_file)},
                               {"datasets_path", ShellQuote(config.datasets_path)},
@@ -102,7 +113,6 @@ void CommandRunner::Configure(const RunnerConfig& config) {
     throw InputError(out.string(), 0, "command",
                      "the command exited 0 but did not write its CSV: " + cmd);
   LoadCsv(out, config);
-  if (config.options.find("out") == config.options.end()) std::filesystem::remove(out, ec);
 }
 
 }  // namespace bopeval

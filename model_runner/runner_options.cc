@@ -17,6 +17,9 @@ void CheckRunnerOptionKeys(const std::string& runner,
   std::sort(known.begin(), known.end());
   for (const auto& [key, value] : options) {
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (known.empty())
+      throw std::invalid_argument(
+          fmt::format("runner {}: unknown option '{}' (the runner has no options)", runner, key));
     throw std::invalid_argument(fmt::format("runner {}: unknown option '{}' (known: {})", runner,
                                             key, fmt::join(known, ", ")));
   }

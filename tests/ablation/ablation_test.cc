@@ -3,6 +3,7 @@
 // with TTA on and off, scored and reported side by side; determinism; bad configs.
 #include "ablation/ablation.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -222,6 +223,29 @@ TEST(Ablation, FourVariantsScoredAndReported) {
   const std::string tex = ReadFileText(out / "report/report.tex");
   for (const AblationVariantResult& v : r.variants)
     EXPECT_NE(tex.find(v.name), std::string::npos) << v.name;
+
+  // The seeds table: one row per variant (no seeds here), AR in points, ΔAR against the
+  // first variant.
+  ASSERT_EQ(r.table_files.size(), 3u);
+  const Json table = LoadJsonFile(out / "report/ablation.json");
+  ASSERT_EQ(table["variants"].size(), 4u);
+  EXPECT_EQ(table["baseline"], r.variants[0].name);
+  const double base = r.variants[0].eval.Bop19Json()["bop19_average_recall"].get<double>();
+  for (size_t i = 0; i < 4; ++i) {
+    const Json& row = table["variants"][i];
+    const double ar = r.variants[i].eval.Bop19Json()["bop19_average_recall"].get<double>();
+    EXPECT_EQ(row["variant"], r.variants[i].name);
+    EXPECT_DOUBLE_EQ(row["bop19_average_recall"]["mean"].get<double>(), ar);
+    EXPECT_DOUBLE_EQ(row["delta_ar"].get<double>(), ar - base);
+  }
+  const std::string table_md = ReadFileText(out / "report/ablation.md");
+  EXPECT_NE(table_md.find("| 0 (baseline) |"), std::string::npos) << table_md;
+  EXPECT_NE(
+      table_md.find(fmt::format(
+          "| {:+.1f} |",
+          100.0 * (r.variants[1].eval.Bop19Json()["bop19_average_recall"].get<double>() - base))),
+      std::string::npos)
+      << table_md;
 }
 
 TEST(Ablation, SameConfigSameBytes) {
@@ -229,8 +253,7 @@ TEST(Ablation, SameConfigSameBytes) {
   c["variants"].push_back(Json{{"name", "low-opt"},
                                {"runner", "csv"},
                                {"model", "preds/low_synth-test.csv"},
-                               {"tta", false},
-                               {"options", Json{{"unused", 1}}}});
+                               {"tta", false}});
   const fs::path config = WriteConfig(c, "three.json");
   const fs::path out = Root() / "out3";
   std::map<fs::path, std::string> first;
@@ -370,6 +393,7 @@ TEST(Ablation, TrainedVariantsParseAndBadTrainingNamesTheField) {
         b["synth"] = {{"scenes", -1}};
       },
       "synth.scenes", "positive integer");
+  bad([&](Json& b) { b["baseline"] = "nope"; }, "baseline", "no variant is named 'nope'");
   // The cache key is FNV-1a 64 (stable across runs and machines).
   EXPECT_EQ(HashText(""), "cbf29ce484222325");
   EXPECT_EQ(HashText("a"), "af63dc4c8601ec8c");

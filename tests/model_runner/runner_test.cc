@@ -245,6 +245,58 @@ TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
   EXPECT_NE(std::string(e.what()).find("did not write"), std::string::npos) << e.what();
 }
 
+TEST(CommandRunner, UnknownOptionsAndTempCsvOnEveryExitPath) {
+  RunOptions o;
+  o.datasets_path = kFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kFixture / "detections.json";
+  o.quiet = true;
+  o.options["comand"] = "true";  // a typo
+  CommandRunner r1;
+  try {
+    RunPoseRunner(&r1, o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "runner command: unknown option 'comand' (known: command, out)");
+  }
+  CsvRunner csv;
+  RunOptions c = o;
+  c.options = {{"out", "x.csv"}};
+  c.model = Temp("opt_src.csv", kCsv);
+  try {
+    RunPoseRunner(&csv, c);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "runner csv: unknown option 'out' (the runner has no options)");
+  }
+  // The runner's own temporary CSV (no "out" option) is gone after a failing command and
+  // after a CSV that does not validate, as after a good run.
+  const test_support::TempDir tmp("cmd_tmpdir");
+  const char* old = std::getenv("TMPDIR");
+  const std::string saved = old ? old : "";
+  setenv("TMPDIR", tmp.path().c_str(), 1);
+  const std::string src = Temp("cmd_src2.csv", kCsv).string();
+  for (const std::string& cmd :
+       {"cp " + src + " {out} && exit 3",
+        std::string("printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 "
+                    "1,1 2 3,0.1\\n' > {out}"),
+        "cp " + src + " {out}"}) {
+    o.options = {{"command", cmd}};
+    CommandRunner r;
+    try {
+      RunPoseRunner(&r, o);
+    } catch (const InputError&) {
+    }
+    EXPECT_TRUE(fs::is_empty(tmp.path())) << cmd;
+  }
+  if (old)
+    setenv("TMPDIR", saved.c_str(), 1);
+  else
+    unsetenv("TMPDIR");
+}
+
 TEST(Driver, MrcNetEndToEnd) {
   RunnerRegistry reg;
   RegisterBuiltinRunners(&reg);
