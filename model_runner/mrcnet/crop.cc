@@ -145,4 +145,14 @@ Eigen::Vector3d FovVector(const CropGeometry& g, const CropBox& box, const Eigen
           g.side / fx};
 }
 
+BoxMapRect InputBoxRect(const CropBox& box, const CropGeometry& g, int crop_size) {
+  return BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.rotated_cam_from_cam), 0.125,
+                                 crop_size);
+}
+
+Eigen::Vector3d Fov2Vector(const Eigen::Vector3d& t0, const CropBox& box,
+                           const Eigen::Matrix3d& K) {
+  return {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
+}
+
 }  // namespace bopeval

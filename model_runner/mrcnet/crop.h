@@ -95,4 +95,12 @@ enum class FovMode {
 Eigen::Vector3d FovVector(const CropGeometry& geometry, const CropBox& box,
                           const Eigen::Matrix3d& K, FovMode mode);
 
+// The 4th input channel's rectangle of crop `geometry` (spec §2.4): the detection's box_loc
+// turned with the crop, dilated, in crop pixels. Shared by the runner and the training samples.
+BoxMapRect InputBoxRect(const CropBox& box, const CropGeometry& geometry,
+                        int crop_size = kMrcCropSize);
+// The stage-2 perspective vector of the classified translation t0 (spec §6):
+// (t0x / t0z, t0y / t0z, s / fx).
+Eigen::Vector3d Fov2Vector(const Eigen::Vector3d& t0, const CropBox& box, const Eigen::Matrix3d& K);
+
 }  // namespace bopeval

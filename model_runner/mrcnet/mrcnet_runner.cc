@@ -180,8 +180,7 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
     std::vector<float> crop = WarpCropChw(bgr, g.crop_from_image, S);
     float* dst = &img4[k * 4 * plane];
     for (size_t i = 0; i < 3 * plane; ++i) dst[i] = crop[i] / 255.0f;
-    tr.box_rect =
-        BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.rotated_cam_from_cam), 0.125, S);
+    tr.box_rect = InputBoxRect(box, g, S);
     const std::vector<float> map = RasterizeBoxMap(tr.box_rect, S);
     std::copy(map.begin(), map.end(), dst + 3 * plane);
     for (int c = 0; c < 4; ++c) {
@@ -235,9 +234,7 @@ MrcNetDetectionResult MrcNetRunner::RunDetection(const FloatImage& bgr, const Ei
       tr.render_sum += r.grey[i];
       tr.render_pixels += r.mask[i];
     }
-    const Eigen::Vector3d& t0 = classified.t;
-    if (persp_correction_)  // else (0, 0, 0)
-      tr.fov2 = {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
+    if (persp_correction_) tr.fov2 = Fov2Vector(classified.t, box, K);  // else (0, 0, 0)
     for (int c = 0; c < 3; ++c) fov2[k * 3 + c] = static_cast<float>(tr.fov2[c]);
   }
   const auto t_render = Clock::now();

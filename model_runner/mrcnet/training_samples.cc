@@ -102,8 +102,8 @@ void MrcNetSampleOptions::Check() const {
     throw std::invalid_argument("samples: input_size must be a positive multiple of 32");
   if (xy_cells < 1 || depth_bins < 1)
     throw std::invalid_argument("samples: xy_cells and depth_bins must be >= 1");
-  if (input_size % xy_cells != 0)
-    throw std::invalid_argument("samples: input_size must be a multiple of xy_cells");
+  if (xy_cells != input_size / 4)  // the network's mask resolution (model.json checks the same)
+    throw std::invalid_argument("samples: xy_cells must be input_size / 4");
   if (!(depth_range.far > depth_range.near))
     throw std::invalid_argument("samples: depth_range must be near < far");
   So3Grid::NsideForBins(num_rotation_bins);  // throws for a count no grid has
@@ -117,8 +117,6 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
   const int cells = opt.xy_cells;
   const int cell_px = S / cells;
   const So3Grid grid(So3Grid::NsideForBins(opt.num_rotation_bins));
-  std::vector<Eigen::Matrix3d> bins(grid.num_bins());
-  for (int k = 0; k < grid.num_bins(); ++k) bins[k] = grid.Rotation(k);
   const int Kb = grid.num_bins();
 
   // Objects: meshes, label models, renders.
@@ -219,8 +217,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
         const std::vector<float> crop = WarpCropChw(bgr, g.crop_from_image, S);
         std::uint8_t* dst = &s.img4[k * 4 * plane];
         for (size_t i = 0; i < 3 * plane; ++i) dst[i] = ToByte(crop[i]);
-        const BoxMapRect rect =
-            BoxMapFromNormalisedBox(RotateBoxLoc(box.box_loc, g.rotated_cam_from_cam), 0.125, S);
+        const BoxMapRect rect = InputBoxRect(box, g, S);
         const std::vector<float> map = RasterizeBoxMap(rect, S);
         for (size_t i = 0; i < plane; ++i) dst[3 * plane + i] = map[i] > 0.5f ? 255 : 0;
         const Eigen::Vector3d fov = FovVector(g, box, img.K, opt.fov_mode);
@@ -273,7 +270,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
         const Eigen::Vector2d cc = XyCellCentre(row * cells + col, cells);
         const Eigen::Vector3d tau0(cc.x(), cc.y(),
                                    DepthBinCentre(zbin, opt.depth_range, opt.depth_bins));
-        const Pose classified{bins[bin], DecodeSite(tau0, g.K_roi, S)};
+        const Pose classified{grid.Rotation(bin), DecodeSite(tau0, g.K_roi, S)};
         const ShadedRender r = renderer.Render(inst.gt.obj_id, classified, g.K_roi, S);
         std::uint8_t* rd = &s.render4[k * 4 * plane];
         for (size_t i = 0; i < plane; ++i) {
@@ -282,8 +279,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
         }
         const std::vector<float> rmap = RasterizeBoxMap(BoxMapFromSilhouette(r.mask, S, 0.125), S);
         for (size_t i = 0; i < plane; ++i) rd[3 * plane + i] = rmap[i] > 0.5f ? 255 : 0;
-        const Eigen::Vector3d& t0 = classified.t;
-        const Eigen::Vector3d fov2(t0.x() / t0.z(), t0.y() / t0.z(), box.side / img.K(0, 0));
+        const Eigen::Vector3d fov2 = Fov2Vector(classified.t, box, img.K);
         for (int c = 0; c < 3; ++c) {
           s.fov2.push_back(static_cast<float>(fov2[c]));
           s.tau0.push_back(static_cast<float>(tau0[c]));
@@ -292,7 +288,7 @@ MrcNetSampleSummary WriteMrcNetTrainingSamples(const MrcNetSampleOptions& opt,
         const Pose& sym = quantizer.symmetries()[d[bin].symmetry];
         const Pose target = gt * sym;
         const Eigen::Vector3d tau_reg = EncodeSite(target.t, g.K_roi, S);
-        const Eigen::Matrix3d dR = target.R * bins[bin].transpose();
+        const Eigen::Matrix3d dR = target.R * classified.R.transpose();
         for (int c = 0; c < 3; ++c) s.tau_reg.push_back(static_cast<float>(tau_reg[c]));
         for (int i = 0; i < 3; ++i)
           for (int j = 0; j < 3; ++j) s.delta_R.push_back(static_cast<float>(dR(i, j)));

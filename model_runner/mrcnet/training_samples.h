@@ -43,7 +43,7 @@ struct MrcNetSampleOptions {
   std::string split = "train_pbr";
   std::string mesh_folder = "models";  // meshes for the renders and labels
   int input_size = 64;                 // S: crop side (multiple of 32)
-  int xy_cells = 16;                   // per side (S / 4)
+  int xy_cells = 16;                   // per side: S / 4 (the network's mask resolution)
   int depth_bins = 200;
   DepthRange depth_range{0.2, 5.0};  // tau_z range of the depth bins
   int num_rotation_bins = 576;       // K: 576, 1944, 4608, ...

@@ -165,6 +165,9 @@ TEST_F(TrainingSamples, BadOptionsAreRefused) {
   o.input_size = 48;
   EXPECT_THROW(o.Check(), std::invalid_argument);
   o = Options();
+  o.xy_cells = 16;  // not 32 / 4
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+  o = Options();
   o.num_rotation_bins = 1000;
   EXPECT_THROW(o.Check(), std::invalid_argument);
   o = Options();
