@@ -15,6 +15,7 @@
 #include "dataset/json_io.h"
 #include "dataset/results_csv.h"
 #include "model_runner/registry.h"
+#include "reports/tables.h"
 #include "synth/synth.h"
 
 namespace bopeval {
@@ -289,14 +290,6 @@ Stat MeanStd(const std::vector<double>& v) {
   return s;
 }
 
-double ReadTrainSeconds(const fs::path& checkpoint) {
-  fs::path log = checkpoint;
-  log.replace_extension(".log.json");
-  if (!fs::exists(log)) return 0.0;
-  const Json j = LoadJsonFile(log);
-  return j.contains("train_s") && j["train_s"].is_number() ? j["train_s"].get<double>() : 0.0;
-}
-
 // The seeds table: one row per config variant, mean ± std over its rows.
 std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
                                      const std::vector<AblationVariantResult>& rows,
@@ -326,18 +319,17 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
   for (size_t i = 0; i < cols.size(); ++i) md += "---|";
   md += "---|---|---|\n";
   tex += " & $\\Delta$AR & Train (s) & Run (s) \\\\\n\\hline\n";
-  // Mean AR of each variant (for the Δ column).
-  auto mean_ar = [&](const std::string& name) {
+  // Mean ± std of a scores_bop19.json key over the rows of a variant.
+  auto stat = [&](const std::string& variant, const char* key) {
     std::vector<double> vals;
     for (const AblationVariantResult& r : rows) {
-      if (r.group != name) continue;
+      if (r.group != variant) continue;
       const Json j = r.eval.Bop19Json();
-      if (j.contains("bop19_average_recall") && j["bop19_average_recall"].is_number())
-        vals.push_back(j["bop19_average_recall"].get<double>());
+      if (j.contains(key) && j[key].is_number()) vals.push_back(j[key].get<double>());
     }
     return MeanStd(vals);
   };
-  const Stat base = mean_ar(config.baseline);
+  const Stat base = stat(config.baseline, "bop19_average_recall");
   out["baseline"] = config.baseline;
   for (const AblationVariant& v : config.variants) {
     std::vector<const AblationVariantResult*> mine;
@@ -357,15 +349,9 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
     }
     if (v.train.is_null()) seed_text = "-";
     md += "| " + v.name + " | " + seed_text + " | ";
-    std::string tex_name = v.name;
-    tex += tex_name + " & " + seed_text;
+    tex += EscapeLatex(v.name) + " & " + seed_text;
     for (const Column& c : cols) {
-      std::vector<double> vals;
-      for (const auto* r : mine) {
-        const Json j = r->eval.Bop19Json();
-        if (j.contains(c.key) && j[c.key].is_number()) vals.push_back(j[c.key].get<double>());
-      }
-      const Stat st = MeanStd(vals);
+      const Stat st = stat(v.name, c.key);
       row[c.key] = {{"mean", st.mean}, {"std", st.std}, {"n", st.n}};
       const std::string cell =
           st.n == 0   ? std::string("-")
@@ -386,7 +372,7 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
     row["train_s"] = {{"mean", tt.mean}, {"std", tt.std}};
     row["run_s"] = {{"mean", rt.mean}, {"std", rt.std}};
     const std::string tcell = v.train.is_null() ? "-" : fmt::format("{:.0f}", tt.mean);
-    const Stat ar = mean_ar(v.name);
+    const Stat ar = stat(v.name, "bop19_average_recall");
     std::string delta = "-";
     if (ar.n > 0 && base.n > 0) {
       const double d = 100.0 * (ar.mean - base.mean);
@@ -399,7 +385,6 @@ std::vector<fs::path> WriteSeedTable(const AblationConfig& config,
     list.push_back(row);
   }
   tex += "\\hline\n\\end{tabular}\n";
-  // LaTeX: '-' and digits are safe; escape '_' and '%' of variant names (none allowed: '_').
   out["variants"] = list;
   md = "AR in %, mean ± sample std over the training seeds; ΔAR = mean AR minus the baseline's "
        "(" +
@@ -451,7 +436,7 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
       if (!v.train.is_null()) {
         TrainedModel tm;
         try {
-          tm = TrainMrcNet(v.train, seed, cache_dir, options.threads, options.quiet);
+          tm = TrainMrcNet(v.train, seed, cache_dir, options.quiet);
         } catch (const std::runtime_error& e) {
           if (dynamic_cast<const InputError*>(&e)) throw;
           throw std::runtime_error(
@@ -459,7 +444,7 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
         }
         ro.model = tm.export_dir;
         vr.cached_model = tm.cached;
-        vr.train_s = ReadTrainSeconds(tm.checkpoint);
+        vr.train_s = tm.train_s;
         vr.prepare_s = tm.data_s + tm.samples_s + tm.export_s;
       }
       const std::string result_name =

@@ -176,8 +176,7 @@ Json ResolveTrainingConfig(const Json& defaults, const Json& variant_train, cons
   return c;
 }
 
-TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, int threads,
-                         bool quiet) {
+TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, bool quiet) {
   TrainedModel m;
   m.cached = true;
   const fs::path py = PythonExe();
@@ -267,7 +266,7 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, int
   if (!Done(model_dir / "trained")) {
     m.cached = false;
     fs::create_directories(model_dir);
-    const auto t0 = Clock::now();
+
     if (!quiet) std::fprintf(stderr, "ablate: training %s (seed %d)\n", model_dir.c_str(), seed);
     std::vector<std::string> argv = {py.string(),
                                      train_py.string(),
@@ -297,7 +296,11 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, int
     RunProcess(argv);
     WriteFileAtomic(model_dir / "train_config.json", BopJsonText(model_key));
     WriteFileAtomic(model_dir / "trained", model_key.dump() + "\n");
-    m.train_s = Since(t0);
+  }
+  // The training's own time (train_mrcnet.py's log), also for a model from the cache.
+  if (const fs::path log = model_dir / "model.log.json"; fs::exists(log)) {
+    const Json j = LoadJsonFile(log);
+    if (j.contains("train_s") && j["train_s"].is_number()) m.train_s = j["train_s"].get<double>();
   }
   if (!Done(m.export_dir / "done")) {
     m.cached = false;
@@ -308,7 +311,6 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, int
     WriteFileAtomic(m.export_dir / "done", "exported\n");
     m.export_s = Since(t0);
   }
-  (void)threads;
   return m;
 }
 

@@ -33,14 +33,14 @@ struct TrainedModel {
   bool cached = false;  // everything was in the cache
   double data_s = 0.0;  // wall times of the steps that ran (0 when cached)
   double samples_s = 0.0;
-  double train_s = 0.0;
   double export_s = 0.0;
+  double train_s = 0.0;  // the training's time from its log, also when cached
 };
 
 // Makes (or finds) the model of `config` (ResolveTrainingConfig) at training seed `seed`.
 // Throws std::runtime_error when a Python step fails (its output is on stderr).
 TrainedModel TrainMrcNet(const Json& config, int seed, const std::filesystem::path& cache_dir,
-                         int threads, bool quiet);
+                         bool quiet);
 
 // 16 hex digits of FNV-1a 64 over text.
 std::string HashText(const std::string& text);
