@@ -161,9 +161,7 @@ DatasetOptions DatasetArgs::Resolve() const {
 }
 
 void AddDatasetOptions(CLI::App* app, DatasetArgs* a, const DatasetOptionSet& set) {
-  app->add_option("--datasets-path", a->input.datasets_path, "Folder holding the BOP datasets")
-      ->required()
-      ->check(CLI::ExistingDirectory);
+  AddDatasetsPathOption(app, &a->input.datasets_path);
   a->input.targets_filename = set.targets_default;
   app->add_option(set.targets_flag, a->input.targets_filename, set.targets_help)
       ->capture_default_str();
@@ -179,9 +177,24 @@ void AddDatasetOptions(CLI::App* app, DatasetArgs* a, const DatasetOptionSet& se
   app->add_option("--split-type", a->split_type, "Split type override (e.g. primesense)");
   app->add_option("--obj-ids", a->obj_ids,
                   "Comma-separated object ids replacing the dataset's list (partial datasets)");
+  app->add_flag("--skip-other-objects", a->input.csv.skip_other_objects,
+                "Drop results rows of objects not in the dataset's (or --obj-ids') list instead "
+                "of refusing the file");
   if (set.sym_obj_ids)
     app->add_option("--sym-obj-ids", a->sym_obj_ids,
                     "Comma-separated symmetric object ids for 'ad' (override)");
+}
+
+CLI::Validator DatasetsPathValidator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        if (std::filesystem::is_directory(v)) return "";
+        const char* env = std::getenv("BOP_PATH");
+        return fmt::format(
+            "'{}' is not a folder{}", v,
+            env && v == env ? " (from $BOP_PATH; give --datasets-path or fix it)" : "");
+      },
+      "DIR");
 }
 
 std::string ConsoleNumber(double v) { return fmt::format("{:.5g}", v); }

@@ -73,7 +73,22 @@ struct DatasetArgs {
   DatasetOptions Resolve() const;
 };
 
-// --datasets-path (required), the targets file, --rotation-tolerance, --max-sym-disc-step,
+// --datasets-path DIR, defaulting to $BOP_PATH (bop_toolkit's variable) when that is set;
+// required unless `required` is false. Its value, given or from the environment, must be a
+// folder.
+CLI::Validator DatasetsPathValidator();  // an existing folder; names $BOP_PATH when it is that
+template <typename PathLike>
+CLI::Option* AddDatasetsPathOption(CLI::App* app, PathLike* path, bool required = true,
+                                   const std::string& help = "Folder holding the BOP datasets") {
+  CLI::Option* o = app->add_option("--datasets-path", *path, help + " (default: $BOP_PATH)")
+                       ->envname("BOP_PATH")
+                       ->check(DatasetsPathValidator());
+  if (required) o->required();
+  return o;
+}
+
+// --datasets-path (required, or $BOP_PATH), the targets file, --rotation-tolerance,
+// --max-sym-disc-step,
 // --im-width, --im-height, --split-type, --obj-ids and --sym-obj-ids, as `set` says.
 void AddDatasetOptions(CLI::App* app, DatasetArgs* args, const DatasetOptionSet& set = {});
 

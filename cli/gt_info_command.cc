@@ -17,9 +17,7 @@ class GtInfoCommand : public Command {
   explicit GtInfoCommand(CLI::App* parent)
       : Command(parent, "gt-info",
                 "scene_gt_info.json, mask/ and mask_visib/ from GT poses and test depth") {
-    app_->add_option("--datasets-path", datasets_path_, "Folder holding the BOP datasets")
-        ->required()
-        ->check(CLI::ExistingDirectory);
+    AddDatasetsPathOption(app_, &datasets_path_);
     app_->add_option("--dataset", dataset_, "Dataset name (e.g. lmo)")->required();
     app_->add_option("--split", split_, "Split")->capture_default_str();
     app_->add_option("--split-type", split_type_, "Split type (e.g. primesense)");

@@ -60,9 +60,8 @@ class ReportCommand : public Command {
                      "--results)")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
-    app_->add_option("--datasets-path", datasets_path_,
-                     "BOP datasets folder (normalised error histograms, overlays)")
-        ->check(CLI::ExistingDirectory);
+    AddDatasetsPathOption(app_, &datasets_path_, false,
+                          "BOP datasets folder (normalised error histograms, overlays)");
     app_->add_option("--results", results_, "Results CSVs of the runs (for overlays)")
         ->check(CLI::ExistingFile);
     app_->add_flag("--no-timestamp", no_timestamp_,
@@ -165,9 +164,7 @@ class VisCommand : public Command {
   explicit VisCommand(CLI::App* parent)
       : Command(parent, "vis",
                 "Pose overlays of chosen images: GT and estimates of result files, one PNG each") {
-    app_->add_option("--datasets-path", datasets_path_, "Folder holding the BOP datasets")
-        ->required()
-        ->check(CLI::ExistingDirectory);
+    AddDatasetsPathOption(app_, &datasets_path_);
     app_->add_option("--results", results_, "Results CSV(s): METHOD_DATASET-SPLIT.csv")
         ->required()
         ->check(CLI::ExistingFile);

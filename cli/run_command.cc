@@ -43,9 +43,7 @@ class RunCommand : public Command {
     app_->add_option("--runner", a_.runner,
                      "Runner name: csv, command, mrcnet, clf-ceiling, or a plugin's")
         ->required();
-    app_->add_option("--datasets-path", a_.run.datasets_path, "Folder holding the BOP datasets")
-        ->required()
-        ->check(CLI::ExistingDirectory);
+    AddDatasetsPathOption(app_, &a_.run.datasets_path);
     app_->add_option("--dataset", a_.run.dataset, "BOP dataset name (lmo, tless, ycbv, itodd, ...)")
         ->required();
     app_->add_option("--split", a_.run.split, "Split")->capture_default_str();

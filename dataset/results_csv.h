@@ -25,6 +25,10 @@ struct CsvOptions {
   // (~6e-7), and the rotations of LM-O's own ground truth, which GT-derived
   // result files copy, deviate by up to 9.4e-3 (det 1 - 1.4e-2).
   double rotation_tolerance = 2e-2;
+  // Drop the rows of objects that are not the dataset's (or --obj-ids') instead of refusing
+  // the file (LoadResults; a note on stderr says how many), e.g. to score one object of a
+  // partial dataset from a whole-dataset results file.
+  bool skip_other_objects = false;
 };
 
 // Parses the file with bop_toolkit's rules (header only on line 1, exactly

@@ -1,11 +1,14 @@
 #include "eval/eval_data.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <set>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -118,6 +121,31 @@ ResultsData LoadResults(const std::filesystem::path& csv, const DatasetData& dat
                         const CsvOptions& csv_opt) {
   const ResultFileName name = ParseResultFileName(csv);
   std::vector<Estimate> estimates = LoadResultsCsv(csv, csv_opt);
+  if (csv_opt.skip_other_objects && !estimates.empty()) {
+    const std::set<int> ids(data.params.obj_ids.begin(), data.params.obj_ids.end());
+    std::set<int> skipped_ids;
+    std::vector<Estimate> kept;
+    for (Estimate& e : estimates) {
+      if (ids.count(e.obj_id) && data.models_info.count(e.obj_id))
+        kept.push_back(std::move(e));
+      else
+        skipped_ids.insert(e.obj_id);
+    }
+    if (!skipped_ids.empty()) {
+      std::fprintf(stderr,
+                   "bopeval: note: %s: skipped %zu of %zu estimates, of objects %s (not "
+                   "in dataset '%s'; --skip-other-objects)\n",
+                   csv.string().c_str(), estimates.size() - kept.size(), estimates.size(),
+                   fmt::format("{}", fmt::join(skipped_ids, ",")).c_str(),
+                   data.params.name.c_str());
+      if (kept.empty())
+        throw InputError(csv.string(), 0, "obj_id",
+                         fmt::format("no estimate of the dataset's objects ({}) is left after "
+                                     "--skip-other-objects",
+                                     fmt::join(data.params.obj_ids, ",")));
+    }
+    estimates = std::move(kept);
+  }
   // bop_toolkit scores such a file as if every GT instance were missed (AR 0), which is what
   // a crashed or misconfigured model run leaves behind: refuse it.
   if (estimates.empty())
@@ -141,9 +169,11 @@ ResultsData MakeResults(std::vector<Estimate> estimates, const std::string& file
     if (!data.models_info.count(e.obj_id) ||
         std::find(data.params.obj_ids.begin(), data.params.obj_ids.end(), e.obj_id) ==
             data.params.obj_ids.end()) {
-      throw InputError(file, e.line, "obj_id",
-                       fmt::format("unknown object {} (dataset '{}' has objects {})", e.obj_id,
-                                   data.params.name, fmt::join(data.params.obj_ids, ",")));
+      throw InputError(
+          file, e.line, "obj_id",
+          fmt::format("unknown object {} (dataset '{}' has objects {}; "
+                      "--skip-other-objects drops such rows)",
+                      e.obj_id, data.params.name, fmt::join(data.params.obj_ids, ",")));
     }
     const SceneGt* gt = nullptr;
     auto sit = data.scenes.find(e.scene_id);
