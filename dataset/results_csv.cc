@@ -72,11 +72,26 @@ Eigen::Matrix<double, N, 1> ParseVector(std::string_view s, const std::string& f
 }  // namespace
 
 std::vector<Estimate> ParseResultsCsv(const std::string& text, const std::string& file,
-                                      const CsvOptions& opt) {
+                                      const CsvOptions& opt, std::vector<InputError>* problems) {
   static const std::string kHeader = "scene_id,im_id,obj_id,score,R,t,time";
   std::vector<Estimate> out;
   size_t pos = 0;
   int line_no = 0;
+  // Runs one check; without `problems` its InputError propagates (the first problem ends the
+  // parse), with it the problem is kept and false returned (the row is then dropped).
+  auto check = [&](auto&& fn) -> bool {
+    if (!problems) {
+      fn();
+      return true;
+    }
+    try {
+      fn();
+      return true;
+    } catch (const InputError& e) {
+      problems->push_back(e);
+      return false;
+    }
+  };
   while (pos < text.size()) {
     size_t nl = text.find('\n', pos);
     const bool last = nl == std::string::npos;
@@ -92,26 +107,32 @@ std::vector<Estimate> ParseResultsCsv(const std::string& text, const std::string
       if (c == std::string_view::npos) break;
       s = c + 1;
     }
-    if (Trim(line).empty())
-      throw InputError(file, line_no, "", "blank line (bop_toolkit rejects the file)");
-    if (f.size() != 7)
-      throw InputError(file, line_no, "",
-                       fmt::format("expected 7 comma-separated fields "
-                                   "(scene_id,im_id,obj_id,score,R,t,time), found {}",
-                                   f.size()));
+    const bool shape_ok = check([&] {
+      if (Trim(line).empty())
+        throw InputError(file, line_no, "", "blank line (bop_toolkit rejects the file)");
+      if (f.size() != 7)
+        throw InputError(file, line_no, "",
+                         fmt::format("expected 7 comma-separated fields "
+                                     "(scene_id,im_id,obj_id,score,R,t,time), found {}",
+                                     f.size()));
+    });
+    if (!shape_ok) continue;
     Estimate e;
     e.line = line_no;
-    e.scene_id = ParseInt(f[0], file, line_no, "scene_id");
-    e.im_id = ParseInt(f[1], file, line_no, "im_id");
-    e.obj_id = ParseInt(f[2], file, line_no, "obj_id");
-    e.score = ParseDouble(f[3], file, line_no, "score");
-    const Eigen::Matrix<double, 9, 1> r = ParseVector<9>(f[4], file, line_no, "R");
+    Eigen::Matrix<double, 9, 1> r;
+    bool ok = check([&] { e.scene_id = ParseInt(f[0], file, line_no, "scene_id"); });
+    ok &= check([&] { e.im_id = ParseInt(f[1], file, line_no, "im_id"); });
+    ok &= check([&] { e.obj_id = ParseInt(f[2], file, line_no, "obj_id"); });
+    ok &= check([&] { e.score = ParseDouble(f[3], file, line_no, "score"); });
+    const bool r_ok = check([&] { r = ParseVector<9>(f[4], file, line_no, "R"); });
+    ok &= check([&] { e.cam_from_model.t = ParseVector<3>(f[5], file, line_no, "t"); });
+    ok &= check([&] { e.time = ParseDouble(f[6], file, line_no, "time"); });
     Eigen::Matrix3d& R = e.cam_from_model.R;
-    R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
-    e.cam_from_model.t = ParseVector<3>(f[5], file, line_no, "t");
-    e.time = ParseDouble(f[6], file, line_no, "time");
-    CheckRotation(R, opt.rotation_tolerance, file, line_no, "R");
-    out.push_back(e);
+    if (r_ok) {
+      R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+      ok &= check([&] { CheckRotation(R, opt.rotation_tolerance, file, line_no, "R"); });
+    }
+    if (ok && r_ok) out.push_back(e);
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/input_error.h"
 #include "core/pose.h"
 
 namespace bopeval {
@@ -35,8 +36,11 @@ struct CsvOptions {
 // 7 fields, no blank lines) plus validation: numbers must be finite, R a
 // rotation. Throws InputError naming the file, line and field.
 std::vector<Estimate> LoadResultsCsv(const std::filesystem::path& path, const CsvOptions& opt = {});
+// The same; with `problems`, every problem of every row is appended there instead of thrown
+// (rows with a problem are left out of the result), as `bopeval check` lists them.
 std::vector<Estimate> ParseResultsCsv(const std::string& text, const std::string& file,
-                                      const CsvOptions& opt = {});
+                                      const CsvOptions& opt = {},
+                                      std::vector<InputError>* problems = nullptr);
 
 // Throws InputError(file, line, field) unless max|R^T R - I| and |det R - 1| are both
 // <= tolerance (NaN fails).

@@ -8,6 +8,6 @@ add_dependencies(shard_test bopeval)
 
 # The subcommands' glue in-process, each on a CLI11 app of its own.
 bopeval_add_test(cli_glue_test
-  SOURCES paper_commands_test.cc run_command_test.cc eval_commands_test.cc
+  SOURCES paper_commands_test.cc run_command_test.cc eval_commands_test.cc check_command_test.cc
   LIBS bopeval_cli bopeval_model_runner bopeval_eval bopeval_dataset CLI11::CLI11 TBB::tbb
        fmt::fmt)

@@ -1,0 +1,106 @@
+// `bopeval check RESULTS.csv... [--dataset NAME]`: every problem of a results file listed as
+// FILE:LINE: field 'F': what, without a dataset folder (dataset/results_check.h); the
+// dataset's object and scene ids come from bop_toolkit's table when its name is known.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "dataset/dataset_params.h"
+#include "dataset/results_check.h"
+
+namespace bopeval {
+namespace {
+
+class CheckCommand : public Command {
+ public:
+  explicit CheckCommand(CLI::App* parent)
+      : Command(parent, "check",
+                "List every problem of results files (format, ids, rotations, times, "
+                "duplicates); no dataset folder needed; exit 2 if any") {
+    app_->add_option("results", files_, "Results CSV(s): METHOD_DATASET-SPLIT.csv")
+        ->required()
+        ->check(CLI::ExistingFile);
+    app_->add_option("--dataset", dataset_,
+                     "Dataset whose object and scene ids to check against (default: the file "
+                     "name's)");
+    app_->add_option("--obj-ids", obj_ids_,
+                     "Comma-separated object ids (replaces the dataset table's; required for "
+                     "the ids check of a dataset not in the table)");
+    app_->add_option("--rotation-tolerance", csv_.rotation_tolerance,
+                     "Max |R^T R - I| element accepted as a rotation")
+        ->capture_default_str();
+    app_->add_flag("--quiet,-q", quiet_, "Print the problems only (no OK lines or notes)");
+  }
+
+ private:
+  int Execute() override {
+    if (!std::isfinite(csv_.rotation_tolerance) || csv_.rotation_tolerance < 0)
+      throw std::invalid_argument(fmt::format("--rotation-tolerance: {} is not a finite value >= 0",
+                                              csv_.rotation_tolerance));
+    const std::vector<int> obj_ids = ParseIdList(obj_ids_, "--obj-ids");
+    long total = 0;
+    for (const std::string& file : files_) {
+      ResultsCheckOptions o;
+      o.csv = csv_;
+      std::string dataset = dataset_, split, split_type;
+      try {
+        const ResultFileName name = ParseResultFileName(file);
+        if (dataset.empty()) dataset = name.dataset;
+        split = name.split;
+        split_type = name.split_type;
+      } catch (const InputError&) {
+        // Listed by the check itself.
+      }
+      o.dataset = dataset;
+      std::vector<std::string> notes;
+      if (!dataset.empty()) {
+        try {
+          const DatasetParams p =
+              GetDatasetParams(dataset, split.empty() ? "test" : split, split_type, {});
+          if (p.known) {
+            o.obj_ids = p.obj_ids;
+            if (!split.empty()) o.scene_ids = p.scene_ids;
+          }
+        } catch (const std::invalid_argument&) {
+        }
+        if (!o.obj_ids && obj_ids.empty())
+          notes.push_back(
+              fmt::format("dataset '{}' is not in bop_toolkit's table: object ids "
+                          "not checked (give --obj-ids)",
+                          dataset));
+      }
+      if (!obj_ids.empty()) o.obj_ids = obj_ids;
+      const ResultsCheckReport r = CheckResultsCsvFile(file, o);
+      for (const InputError& e : r.problems) std::printf("%s\n", e.what());
+      notes.insert(notes.end(), r.notes.begin(), r.notes.end());
+      if (!quiet_) {
+        for (const std::string& n : notes) std::printf("%s: note: %s\n", file.c_str(), n.c_str());
+        if (r.problems.empty())
+          std::printf("%s: OK: %ld estimates, %ld images\n", file.c_str(), r.estimates, r.images);
+        else
+          std::printf("%s: %zu problem%s in %ld rows (%ld rows fine)\n", file.c_str(),
+                      r.problems.size(), r.problems.size() == 1 ? "" : "s", r.rows, r.estimates);
+      }
+      total += static_cast<long>(r.problems.size());
+    }
+    return total ? 2 : 0;
+  }
+
+  std::vector<std::string> files_;
+  std::string dataset_, obj_ids_;
+  CsvOptions csv_;
+};
+
+}  // namespace
+
+void AddCheckCommand(CLI::App* app, CommandList* commands) {
+  commands->push_back(std::make_unique<CheckCommand>(app));
+}
+
+}  // namespace bopeval
