@@ -1,6 +1,7 @@
 #include "cli/command.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -183,6 +184,26 @@ void AddDatasetOptions(CLI::App* app, DatasetArgs* a, const DatasetOptionSet& se
   if (set.sym_obj_ids)
     app->add_option("--sym-obj-ids", a->sym_obj_ids,
                     "Comma-separated symmetric object ids for 'ad' (override)");
+}
+
+void ForEachResultsFile(const std::vector<std::string>& files, const DatasetOptions& input,
+                        const std::function<void(const std::string&)>& run) {
+  if (files.size() > 1)
+    ValidateResultsFiles(std::vector<std::filesystem::path>(files.begin(), files.end()), input);
+  for (size_t i = 0; i < files.size(); ++i) {
+    try {
+      run(files[i]);
+    } catch (...) {
+      if (i > 0)
+        std::fprintf(stderr,
+                     "%sbopeval: note: %s: failed; the %zu results file%s before it (%s) "
+                     "%s complete, the %zu after it not run\n",
+                     Nl(), files[i].c_str(), i, i == 1 ? "" : "s",
+                     fmt::format("{}", fmt::join(files.begin(), files.begin() + i, ", ")).c_str(),
+                     i == 1 ? "is" : "are", files.size() - i - 1);
+      throw;
+    }
+  }
 }
 
 CLI::Validator DatasetsPathValidator() {

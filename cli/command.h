@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -120,6 +121,13 @@ std::string ClosestMatch(const std::string& word, const std::vector<std::string>
 // error: "): an unknown subcommand or option with "did you mean ...", or bop_toolkit's
 // spelling of an option (--datasets_path, --result_filenames, ...) with ours.
 std::string CheckArguments(CLI::App* app, const std::vector<std::string>& args);
+
+// A multi-file command (`--results A.csv B.csv ...`): every file's input is checked first
+// (ValidateResultsFiles: file names, dataset, rows), so that a bad file stops the run before
+// anything is written; then `run(csv)` runs and writes each file in turn. A file that fails
+// at run time leaves the files before it complete, and a note on stderr names them.
+void ForEachResultsFile(const std::vector<std::string>& files, const DatasetOptions& input,
+                        const std::function<void(const std::string&)>& run);
 
 // The console summary of a BOP'19 run (AR per error type, AR, the scores file).
 void PrintEvalSummary(const EvalSummary& summary);

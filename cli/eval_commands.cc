@@ -95,7 +95,9 @@ class EvalCommand : public Bop19Command {
     if (ShardRunOf()) return RunShard(results_);
     CheckOneResultsFile(results_.size());
     const EvalOptions o = Options();
-    for (const auto& csv : results_) PrintEvalSummary(RunEval(csv, o));
+    o.Check();
+    ForEachResultsFile(results_, o.input,
+                       [&](const std::string& csv) { PrintEvalSummary(RunEval(csv, o)); });
     return 0;
   }
   std::vector<std::string> results_;
@@ -114,8 +116,10 @@ class ErrorsCommand : public Bop19Command {
     if (ShardRunOf()) return RunShard(results_);
     CheckOneResultsFile(results_.size());
     const EvalOptions o = Options();
-    for (const auto& csv : results_)
+    o.Check();
+    ForEachResultsFile(results_, o.input, [&](const std::string& csv) {
       for (const auto& d : RunErrors(csv, o)) std::printf("%s\n", d.c_str());
+    });
     return 0;
   }
   std::vector<std::string> results_;

@@ -109,7 +109,8 @@ class Bop24Command : public Command {
       std::printf("%s\n", RunBop24(results_.front(), o).result_dir.c_str());
       return 0;
     }
-    for (const std::string& csv : results_) PrintBop24(RunBop24(csv, o));
+    ForEachResultsFile(results_, o.input,
+                       [&](const std::string& csv) { PrintBop24(RunBop24(csv, o)); });
     return 0;
   }
 
@@ -172,7 +173,8 @@ class PaperCommand : public Command {
       std::printf("%s\n", RunPaperMetrics(results_.front(), o).output_path.c_str());
       return 0;
     }
-    for (const std::string& csv : results_) PrintPaper(RunPaperMetrics(csv, o));
+    ForEachResultsFile(results_, o.input,
+                       [&](const std::string& csv) { PrintPaper(RunPaperMetrics(csv, o)); });
     return 0;
   }
 

@@ -104,6 +104,18 @@ class RunCommand : public Command {
     std::filesystem::path out = a_.out;
     if (out.empty())
       out = fmt::format("{}{}_{}-{}.csv", a_.runner, o.tta ? "" : "-ttaoff", o.dataset, o.split);
+    // --eval's options and the CSV's name checked before the runner runs (nothing written yet).
+    std::optional<EvalOptions> eval;
+    if (a_.eval) {
+      EvalOptions& eo = eval.emplace();
+      eo.input.datasets_path = o.datasets_path;
+      eo.out_dir = a_.eval_out;
+      eo.errors = ParseErrorTypes(a_.errors);
+      eo.quiet = quiet_;
+      if (!o.split_type.empty()) eo.input.overrides.split_type = o.split_type;
+      eo.Check();
+      ParseResultFileName(out);
+    }
     RunSummary s;
     if (merge) {  // the rows of the parts, the runner not even configured
       s = MergeRunParts(LoadPartSet(*merge), o.detections);
@@ -126,15 +138,7 @@ class RunCommand : public Command {
     std::printf("%s: %zu estimates, %d images, %d detections, %.3f s (%.3f s/image)\n", out.c_str(),
                 s.estimates.size(), s.num_images, s.num_detections, s.total_time_s,
                 s.num_images ? s.total_time_s / s.num_images : 0.0);
-    if (a_.eval) {
-      EvalOptions eo;
-      eo.input.datasets_path = o.datasets_path;
-      eo.out_dir = a_.eval_out;
-      eo.errors = ParseErrorTypes(a_.errors);
-      eo.quiet = quiet_;
-      if (!o.split_type.empty()) eo.input.overrides.split_type = o.split_type;
-      PrintEvalSummary(RunEval(out, eo));
-    }
+    if (eval) PrintEvalSummary(RunEval(out, *eval));
     return 0;
   }
 

@@ -156,6 +156,20 @@ ResultsData LoadResults(const std::filesystem::path& csv, const DatasetData& dat
   return r;
 }
 
+void ValidateResultsFiles(const std::vector<std::filesystem::path>& csvs,
+                          const DatasetOptions& opt) {
+  std::map<std::tuple<std::string, std::string, std::string>, std::vector<size_t>> by_dataset;
+  for (size_t i = 0; i < csvs.size(); ++i) {
+    const ResultFileName n = ParseResultFileName(csvs[i]);
+    by_dataset[{n.dataset, n.split, n.split_type}].push_back(i);
+  }
+  for (const auto& [key, files] : by_dataset) {
+    const DatasetData data =
+        LoadDatasetData(std::get<0>(key), std::get<1>(key), std::get<2>(key), opt);
+    for (size_t i : files) LoadResults(csvs[i], data, opt.csv);
+  }
+}
+
 ResultsData MakeResults(std::vector<Estimate> estimates, const std::string& file,
                         const DatasetData& data) {
   ResultsData r;

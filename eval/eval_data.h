@@ -75,6 +75,12 @@ struct ResultsData {
 ResultsData LoadResults(const std::filesystem::path& csv, const DatasetData& data,
                         const CsvOptions& csv_opt = {});
 
+// The checks of LoadDatasetData and LoadResults on every file, each distinct dataset loaded
+// once (and freed before the next): multi-file commands call it before the first file runs,
+// so that a bad later file stops the run before anything is written.
+void ValidateResultsFiles(const std::vector<std::filesystem::path>& csvs,
+                          const DatasetOptions& opt);
+
 // The same checks on estimates already parsed (and validated: ValidateEstimates), e.g. made in
 // memory by the Python module; errors name `file` and each estimate's `line`. `name` is left
 // empty (no file name to parse), `path` is `file`.

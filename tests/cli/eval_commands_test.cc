@@ -134,3 +134,71 @@ TEST(EvalCommand, BopPathIsTheDefaultDatasetsPath) {
 
 }  // namespace
 }  // namespace bopeval
+
+namespace bopeval {
+namespace {
+
+// A small synth dataset twice in one datasets folder: DIR/d/synth and DIR/d/synthb (a copy, a
+// dataset outside bop_toolkit's table), and its predictions as m_synth-test.csv and
+// m_synthb-test.csv.
+struct TwoDatasets {
+  explicit TwoDatasets(const fs::path& dir) : d(dir / "d") {
+    testing::internal::CaptureStdout();
+    EXPECT_EQ(BopevalMain({"synth", "--out", (dir / "s").string(), "--scenes", "1", "--images", "2",
+                           "--objects", "3", "-q"}),
+              0);
+    testing::internal::GetCapturedStdout();
+    fs::create_directories(d);
+    fs::copy(dir / "s/synth", d / "synth", fs::copy_options::recursive);
+    fs::copy(dir / "s/synth", d / "synthb", fs::copy_options::recursive);
+    a = dir / "m_synth-test.csv";
+    b = dir / "m_synthb-test.csv";
+    fs::copy_file(dir / "s/results/synth_synth-test.csv", a);
+    fs::copy_file(a, b);
+  }
+  std::vector<std::string> Eval(const fs::path& out) const {
+    return {"eval",        "--datasets-path",
+            d.string(),    "--results",
+            a.string(),    b.string(),
+            "--errors",    "vsd",
+            "--out",       out.string(),
+            "--im-width",  "640",
+            "--im-height", "480",
+            "--vsd-delta", "15",
+            "-q"};
+  }
+  fs::path d, a, b;
+};
+
+TEST(EvalCommand, SeveralResultsFilesAreAllCheckedBeforeAnyIsWritten) {
+  const BopPathEnv env(nullptr);
+  const TempDir tmp("cli_eval_multi");
+  const TwoDatasets t(tmp.path());
+  std::ofstream(t.b, std::ios::app) << "0,0,1,0.5,1 0 0 0 1 0 0 0 1,1 2,0.1\n";
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(BopevalMain(t.Eval(tmp / "eval")), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("m_synthb-test.csv:9: field 't'"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(tmp / "eval"));  // not even the first file's scores
+}
+
+TEST(EvalCommand, AFileFailingAtRunTimeLeavesTheEarlierOnesComplete) {
+  const BopPathEnv env(nullptr);
+  const TempDir tmp("cli_eval_multi_run");
+  const TwoDatasets t(tmp.path());
+  // Only VSD reads the depth images: the check before the run cannot see this one missing.
+  fs::remove(t.d / "synthb/test/000001/depth/000001.png");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(BopevalMain(t.Eval(tmp / "eval")), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("depth image not found"), std::string::npos) << err;
+  EXPECT_NE(err.find("m_synthb-test.csv: failed; the 1 results file before it (" + t.a.string() +
+                     ") is complete, the 0 after it not run"),
+            std::string::npos)
+      << err;
+  EXPECT_TRUE(fs::exists(tmp / "eval/m_synth-test/scores_bop19.json"));
+  EXPECT_FALSE(fs::exists(tmp / "eval/m_synthb-test"));
+}
+
+}  // namespace
+}  // namespace bopeval

@@ -62,5 +62,40 @@ TEST(RunCommand, BadInputExitsTwo) {
             2);
 }
 
+TEST(RunCommand, EvalOptionsAreCheckedBeforeTheRunnerWritesTheCsv) {
+  const test_support::TempDir tmp("runcmd_eval");
+  const std::string ds = (kFixture / "datasets").string();
+  const std::string det = (kFixture / "detections.json").string();
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--errors", "vsd,bogus", "--out",
+                                 (tmp / "out/m_lmo-test.csv").string()},
+        {"--out", (tmp / "out/results.csv").string()}}) {  // no METHOD_DATASET-SPLIT name
+    std::vector<std::string> args = {"run",
+                                     "--runner",
+                                     "mrcnet",
+                                     "--datasets-path",
+                                     ds,
+                                     "--dataset",
+                                     "lmo",
+                                     "--detections",
+                                     det,
+                                     "--model",
+                                     (kFixture / "split").string(),
+                                     "--eval",
+                                     "--eval-out",
+                                     (tmp / "eval").string(),
+                                     "--quiet"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    testing::internal::CaptureStderr();
+    EXPECT_EQ(RunCli(args), 2);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find(bad[0] == "--errors" ? "unknown error type 'bogus'" : "results.csv"),
+              std::string::npos)
+        << err;
+    EXPECT_FALSE(fs::exists(tmp / "out")) << err;
+    EXPECT_FALSE(fs::exists(tmp / "eval")) << err;
+  }
+}
+
 }  // namespace
 }  // namespace bopeval
