@@ -1,6 +1,7 @@
 #include "ablation/ablation.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <cmath>
@@ -463,72 +464,108 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
   const fs::path eval_root = options.out_dir / "eval";
   AblationResult result;
   std::vector<fs::path> eval_dirs;
+  // Every variant whose model exists now (not trained by this run) is configured once before
+  // any variant runs, so that a bad model folder or runner option of a later variant stops the
+  // ablation before the first file is written.
+  for (size_t i = 0; i < config.variants.size(); ++i) {
+    const AblationVariant& v = config.variants[i];
+    if (!v.train.is_null()) continue;
+    RunOptions ro = config.run;
+    ro.model = v.model;
+    ro.tta = v.tta;
+    ro.options = v.options;
+    ro.threads = options.threads;
+    ro.quiet = true;
+    try {
+      const RunnerRegistry registry = VariantRegistry(v);
+      registry.Create(v.runner)->CheckConfig(MakeRunnerConfig(ro));
+    } catch (const std::invalid_argument& e) {
+      Fail(config.file, fmt::format("variants[{}]", i),
+           fmt::format("variant '{}': {}", v.name, e.what()));
+    }
+  }
+  // A variant failing at run time leaves the earlier ones complete: say which.
+  auto note_done = [&](const std::string& failed) {
+    std::vector<std::string> done;
+    for (const AblationVariantResult& vr : result.variants) done.push_back(vr.name);
+    std::fprintf(stderr,
+                 "ablate: variant '%s' failed; %zu run%s before it %s complete (%s: CSVs in %s, "
+                 "scores in %s), no report written\n",
+                 failed.c_str(), done.size(), done.size() == 1 ? "" : "s",
+                 done.size() == 1 ? "is" : "are", fmt::format("{}", fmt::join(done, ", ")).c_str(),
+                 results_dir.c_str(), eval_root.c_str());
+  };
   for (size_t i = 0; i < config.variants.size(); ++i) {
     const AblationVariant& v = config.variants[i];
     const std::string field = fmt::format("variants[{}]", i);
-    const std::vector<int> seeds = v.seeds.empty() ? std::vector<int>{0} : v.seeds;
-    for (int seed : seeds) {
-      RunOptions ro = config.run;
-      ro.model = v.model;
-      ro.tta = v.tta;
-      ro.options = v.options;
-      ro.threads = options.threads;
-      ro.quiet = options.quiet;
+    try {
+      const std::vector<int> seeds = v.seeds.empty() ? std::vector<int>{0} : v.seeds;
+      for (int seed : seeds) {
+        RunOptions ro = config.run;
+        ro.model = v.model;
+        ro.tta = v.tta;
+        ro.options = v.options;
+        ro.threads = options.threads;
+        ro.quiet = options.quiet;
 
-      AblationVariantResult vr;
-      vr.group = v.name;
-      vr.seed = seed;
-      vr.name = seeds.size() > 1 ? fmt::format("{}-s{}", v.name, seed) : v.name;
-      if (!v.train.is_null()) {
-        TrainedModel tm;
-        try {
-          tm = TrainMrcNet(v.train, seed, cache_dir, options.quiet);
-        } catch (const std::runtime_error& e) {
-          if (dynamic_cast<const InputError*>(&e)) throw;
-          throw std::runtime_error(
-              fmt::format("{}: variant '{}': {}", config.file.string(), vr.name, e.what()));
+        AblationVariantResult vr;
+        vr.group = v.name;
+        vr.seed = seed;
+        vr.name = seeds.size() > 1 ? fmt::format("{}-s{}", v.name, seed) : v.name;
+        if (!v.train.is_null()) {
+          TrainedModel tm;
+          try {
+            tm = TrainMrcNet(v.train, seed, cache_dir, options.quiet);
+          } catch (const std::runtime_error& e) {
+            if (dynamic_cast<const InputError*>(&e)) throw;
+            throw std::runtime_error(
+                fmt::format("{}: variant '{}': {}", config.file.string(), vr.name, e.what()));
+          }
+          ro.model = tm.export_dir;
+          vr.cached_model = tm.cached;
+          vr.train_s = tm.train_s;
+          vr.prepare_s = tm.data_s + tm.samples_s + tm.export_s;
         }
-        ro.model = tm.export_dir;
-        vr.cached_model = tm.cached;
-        vr.train_s = tm.train_s;
-        vr.prepare_s = tm.data_s + tm.samples_s + tm.export_s;
-      }
-      const std::string result_name =
-          fmt::format("{}_{}-{}", vr.name, config.run.dataset, config.run.split);
-      vr.csv = results_dir / (result_name + ".csv");
-      RunSummary s;
-      try {
-        const RunnerRegistry registry = VariantRegistry(v);
-        std::unique_ptr<PoseRunner> runner = registry.Create(v.runner);
-        s = RunPoseRunner(runner.get(), ro);
-      } catch (const std::invalid_argument& e) {
-        Fail(config.file, field, fmt::format("variant '{}': {}", vr.name, e.what()));
-      }
-      WriteFileAtomic(vr.csv, ResultsCsvText(s.estimates));
-      vr.num_images = s.num_images;
-      vr.num_detections = s.num_detections;
-      vr.num_estimates = static_cast<int>(s.estimates.size());
-      vr.total_time_s = s.total_time_s;
+        const std::string result_name =
+            fmt::format("{}_{}-{}", vr.name, config.run.dataset, config.run.split);
+        vr.csv = results_dir / (result_name + ".csv");
+        RunSummary s;
+        try {
+          const RunnerRegistry registry = VariantRegistry(v);
+          std::unique_ptr<PoseRunner> runner = registry.Create(v.runner);
+          s = RunPoseRunner(runner.get(), ro);
+        } catch (const std::invalid_argument& e) {
+          Fail(config.file, field, fmt::format("variant '{}': {}", vr.name, e.what()));
+        }
+        WriteFileAtomic(vr.csv, ResultsCsvText(s.estimates));
+        vr.num_images = s.num_images;
+        vr.num_detections = s.num_detections;
+        vr.num_estimates = static_cast<int>(s.estimates.size());
+        vr.total_time_s = s.total_time_s;
 
-      EvalOptions eo;
-      eo.input.datasets_path = config.run.datasets_path;
-      eo.out_dir = eval_root;
-      eo.errors = config.errors;
-      eo.quiet = options.quiet;
-      if (!config.run.split_type.empty()) eo.input.overrides.split_type = config.run.split_type;
-      vr.eval = RunEval(vr.csv, eo);
-      vr.eval_dir = vr.eval.result_dir;
-      eval_dirs.push_back(vr.eval_dir);
-      if (!options.quiet) {
-        const Json j = vr.eval.Bop19Json();
-        std::fprintf(
-            stderr, "ablate: %s: %d estimates, %d images%s\n", vr.name.c_str(), vr.num_estimates,
-            vr.num_images,
-            j.contains("bop19_average_recall")
-                ? fmt::format(", AR {:.4f}", j["bop19_average_recall"].get<double>()).c_str()
-                : "");
+        EvalOptions eo;
+        eo.input.datasets_path = config.run.datasets_path;
+        eo.out_dir = eval_root;
+        eo.errors = config.errors;
+        eo.quiet = options.quiet;
+        if (!config.run.split_type.empty()) eo.input.overrides.split_type = config.run.split_type;
+        vr.eval = RunEval(vr.csv, eo);
+        vr.eval_dir = vr.eval.result_dir;
+        eval_dirs.push_back(vr.eval_dir);
+        if (!options.quiet) {
+          const Json j = vr.eval.Bop19Json();
+          std::fprintf(
+              stderr, "ablate: %s: %d estimates, %d images%s\n", vr.name.c_str(), vr.num_estimates,
+              vr.num_images,
+              j.contains("bop19_average_recall")
+                  ? fmt::format(", AR {:.4f}", j["bop19_average_recall"].get<double>()).c_str()
+                  : "");
+        }
+        result.variants.push_back(std::move(vr));
       }
-      result.variants.push_back(std::move(vr));
+    } catch (...) {
+      if (!result.variants.empty()) note_done(v.name);
+      throw;
     }
   }
 

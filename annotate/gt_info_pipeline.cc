@@ -76,9 +76,11 @@ std::filesystem::path RunGtInfo(const GtInfoRunOptions& c) {
   };
   // Everything is written to a staging folder first and moved into place
   // only when every scene succeeded: a failure leaves no partial output.
-  const std::filesystem::path staging =
-      (c.in_place ? paths.SplitDir() : out_root.parent_path()) /
-      fmt::format(".bopeval_gt_info_staging_{}", static_cast<long>(::getpid()));
+  // (What killed runs left there goes first.)
+  const std::filesystem::path staging_parent =
+      c.in_place ? paths.SplitDir() : out_root.parent_path();
+  RemoveStaleTemporaries(staging_parent);
+  const std::filesystem::path staging = staging_parent / StagingFolderName(0);
   std::filesystem::remove_all(staging);
   auto staged = [&](int s) { return staging / fmt::format("{:06d}", s); };
   std::vector<std::pair<std::filesystem::path, std::filesystem::path>> moves;

@@ -132,6 +132,7 @@ class RunCommand : public Command {
                   s.estimates.size(), s.num_images, s.num_detections, s.total_time_s);
       return 0;
     }
+    RemoveStaleTemporaries(out.has_parent_path() ? out.parent_path() : ".");
     WriteFileAtomic(out, ResultsCsvText(s.estimates));
     if (!quiet_ && s.skipped_detections > 0)
       std::fprintf(stderr, "run: skipped %d detections of other objects\n", s.skipped_detections);

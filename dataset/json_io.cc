@@ -2,12 +2,15 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -339,6 +342,58 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
     fs::remove(tmp, ignored);
     throw fs::filesystem_error("cannot write", path, ec);
   }
+}
+
+namespace {
+
+std::string HostName() {
+  char host[256] = "host";
+  ::gethostname(host, sizeof host - 1);
+  host[sizeof host - 1] = '\0';
+  return host;
+}
+
+// True when pid names no process on this machine.
+bool ProcessGone(long pid) {
+  return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+// The decimal number at s[pos...] up to `end` (a char that must follow), or -1.
+long NumberAt(const std::string& s, size_t pos, char end) {
+  size_t i = pos;
+  while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
+  if (i == pos || i > pos + 18 || i >= s.size() || s[i] != end) return -1;
+  return std::stol(s.substr(pos, i - pos));
+}
+
+}  // namespace
+
+std::string StagingFolderName(long n) {
+  return fmt::format(".bopeval-staging-{}-{}-{}", HostName(), static_cast<long>(::getpid()), n);
+}
+
+int RemoveStaleTemporaries(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  const std::string staging = ".bopeval-staging-" + HostName() + "-";
+  const auto now = fs::file_time_type::clock::now();
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    bool stale = false;
+    if (name.rfind(staging, 0) == 0) {
+      stale = e.is_directory(ec) && ProcessGone(NumberAt(name, staging.size(), '-'));
+    } else if (const size_t t = name.rfind(".tmp"); t != std::string::npos && t > 0) {
+      const long pid = NumberAt(name, t + 4, '.');
+      const std::string tail = name.substr(name.find('.', t + 4) + 1);
+      const bool counter = !tail.empty() && std::all_of(tail.begin(), tail.end(), ::isdigit);
+      stale = pid > 0 && counter && e.is_regular_file(ec) && ProcessGone(pid) &&
+              now - e.last_write_time(ec) > std::chrono::minutes(10);
+    }
+    if (stale) removed += fs::remove_all(e.path(), ec) > 0;
+  }
+  return removed;
 }
 
 double JsonNumber(const Json& j, const std::string& file, const std::string& field) {

@@ -38,6 +38,17 @@ std::string BopJsonText(const Json& content);
 // parent folders; the temporary is removed on every failure.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
 
+// The name of a staging folder of this process (StagedOutput, eval/error_records.h):
+// ".bopeval-staging-<host>-<pid>-<n>".
+std::string StagingFolderName(long n);
+
+// Removes what killed bopeval runs left in `dir` (not below it): staging folders of this host
+// whose process no longer runs, and WriteFileAtomic temporaries ("NAME.tmp<pid>.<n>") of
+// processes that no longer run here and older than 10 minutes (another machine sharing the
+// folder may be writing one under the same pid). Returns how many were removed; a folder that
+// does not exist has none.
+int RemoveStaleTemporaries(const std::filesystem::path& dir);
+
 // Reads a whole file; InputError when it cannot be read.
 std::string ReadFileText(const std::filesystem::path& path);
 

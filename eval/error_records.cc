@@ -58,12 +58,11 @@ void StagedOutput::Add(const std::filesystem::path& path, const std::string& tex
   if (staging_.empty()) {
     made_root_ = !std::filesystem::exists(root_);
     // Unique across the processes sharing root, on one machine or several (the shards of
-    // one run on a cluster file system): host, pid and the time.
-    char host[256] = "host";
-    ::gethostname(host, sizeof host - 1);
-    host[sizeof host - 1] = '\0';
-    staging_ = root_ / fmt::format(".bopeval-staging-{}-{}-{}", host, static_cast<long>(::getpid()),
-                                   std::chrono::steady_clock::now().time_since_epoch().count());
+    // one run on a cluster file system): host, pid and the time. What killed runs of this
+    // host left in root goes first.
+    RemoveStaleTemporaries(root_);
+    staging_ = root_ / StagingFolderName(static_cast<long>(
+                           std::chrono::steady_clock::now().time_since_epoch().count()));
     std::filesystem::remove_all(staging_);  // left by a killed run with the same pid
     std::filesystem::create_directories(staging_);
   }

@@ -85,13 +85,18 @@ std::string Substitute(const std::string& cmd, const std::map<std::string, std::
 
 }  // namespace
 
-void CommandRunner::Configure(const RunnerConfig& config) {
+void CommandRunner::CheckConfig(const RunnerConfig& config) {
   CheckRunnerOptionKeys("command", config.options, {"command", "out"});
   auto it = config.options.find("command");
   if (it == config.options.end() || it->second.empty())
     throw std::invalid_argument(
         "runner command: --option command='PROGRAM ARGS' is required (placeholders "
         "{detections} {datasets_path} {dataset} {model} {out} {tta})");
+}
+
+void CommandRunner::Configure(const RunnerConfig& config) {
+  CheckConfig(config);
+  const auto it = config.options.find("command");
   // Without "out", the CSV goes into a fresh private folder (mkdtemp, mode 0700) under the
   // temp directory, removed with everything in it on every exit path.
   struct RemoveTemp {

@@ -38,6 +38,8 @@ class CommandRunner : public CsvRunner {
   // program must write (option out, default: a temporary file). A non-zero exit status or a
   // missing / invalid CSV throws InputError.
   void Configure(const RunnerConfig& config) override;
+  // The options only (the program is not run).
+  void CheckConfig(const RunnerConfig& config) override;
 };
 
 }  // namespace bopeval

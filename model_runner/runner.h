@@ -27,7 +27,7 @@ namespace bopeval {
 
 // 2: Detection is dataset/detections.h's (with the optional segmentation); Estimate holds its
 // pose as a core/pose.h Pose cam_from_model (was R, t).
-inline constexpr int kRunnerAbiVersion = 2;
+inline constexpr int kRunnerAbiVersion = 3;  // 3: PoseRunner::CheckConfig
 
 // What a runner is configured from (once, before any image).
 struct RunnerConfig {
@@ -66,6 +66,11 @@ class PoseRunner {
   // Throws InputError (bad files) or std::invalid_argument (bad options).
   virtual void Configure(const RunnerConfig& config) = 0;
   virtual ImageResult Run(const ImageRequest& request) = 0;
+  // Checks a config without doing the run's work, on an instance that is then discarded (an
+  // ablation checks every variant before the first runs). Throws as Configure. The default
+  // configures; a runner whose Configure is the expensive part (the command runner runs its
+  // program there) checks its options only.
+  virtual void CheckConfig(const RunnerConfig& config) { Configure(config); }
 };
 
 using RunnerFactory = std::function<std::unique_ptr<PoseRunner>()>;

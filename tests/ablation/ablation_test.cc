@@ -480,6 +480,27 @@ TEST(Ablation, RunnerOptionErrorNamesTheVariant) {
     EXPECT_NE(std::string(e.what()).find("variant 'cmd': runner command"), std::string::npos)
         << e.what();
   }
+  // Every variant is configured before the first runs: not even variant 0's files.
+  EXPECT_FALSE(fs::exists(Root() / "outbad/results"));
+  EXPECT_FALSE(fs::exists(Root() / "outbad/eval"));
+}
+
+TEST(Ablation, AVariantFailingAtRunTimeLeavesTheEarlierOnesComplete) {
+  Json c = BaseConfig();
+  // Configures (the option is there), fails when it runs on the first image.
+  c["variants"][1] =
+      Json{{"name", "cmd"}, {"runner", "command"}, {"options", {{"command", "exit 3"}}}};
+  const fs::path p = WriteConfig(c, "failrun.json");
+  testing::internal::CaptureStderr();
+  EXPECT_ANY_THROW(RunConfig(p, Root() / "outfail"));
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("ablate: variant 'cmd' failed; 1 run before it is complete (low: CSVs in "),
+            std::string::npos)
+      << err;
+  EXPECT_TRUE(fs::exists(Root() / "outfail/results/low_synth-test.csv"));
+  EXPECT_TRUE(fs::exists(Root() / "outfail/eval/low_synth-test/scores_bop19.json"));
+  EXPECT_FALSE(fs::exists(Root() / "outfail/results/cmd_synth-test.csv"));
+  EXPECT_FALSE(fs::exists(Root() / "outfail/report"));
 }
 
 int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }

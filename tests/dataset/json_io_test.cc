@@ -1,11 +1,14 @@
 #include "dataset/json_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <string>
 
 #include "core/input_error.h"
@@ -152,6 +155,52 @@ TEST(WriteFileAtomic, FailedRenameLeavesNoTemporary) {
   int entries = 0;
   for (const auto& e : fs::directory_iterator(tmp.path())) entries += e.is_directory() ? 0 : 1;
   EXPECT_EQ(entries, 0);
+}
+
+}  // namespace
+}  // namespace bopeval
+
+namespace bopeval {
+namespace {
+
+// A pid that names no process: a child that has exited and been reaped.
+long DeadPid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return static_cast<long>(pid);
+}
+
+// What a killed run left (a staging folder, a temporary) goes; a live process's stays, and so
+// does a fresh temporary (it may be another machine's with the same pid).
+TEST(RemoveStaleTemporaries, RemovesWhatKilledRunsLeft) {
+  namespace fs = std::filesystem;
+  const test_support::TempDir tmp("stale");
+  const long dead = DeadPid();
+  const std::string mine = StagingFolderName(5);  // this (live) process
+  std::string theirs = mine;
+  theirs.replace(theirs.rfind(std::to_string(::getpid()) + "-5"), std::to_string(::getpid()).size(),
+                 std::to_string(dead));
+  fs::create_directories(tmp / mine / "sub");
+  fs::create_directories(tmp / theirs / "sub");
+  WriteFileAtomic(tmp / theirs / "sub/0", "partial");
+  const auto old = fs::file_time_type::clock::now() - std::chrono::hours(1);
+  for (const std::string& n : {"scores.json.tmp" + std::to_string(dead) + ".0",
+                               "scores.json.tmp" + std::to_string(dead) + ".1",
+                               "scores.json.tmp" + std::to_string(::getpid()) + ".0"}) {
+    WriteFileAtomic(tmp / n, "x");
+    fs::last_write_time(tmp / n, old);
+  }
+  WriteFileAtomic(tmp / ("fresh.json.tmp" + std::to_string(dead) + ".0"), "x");
+  WriteFileAtomic(tmp / "scores.json", "kept");
+  EXPECT_EQ(RemoveStaleTemporaries(tmp.path()), 3);
+  std::set<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path())) left.insert(e.path().filename());
+  EXPECT_EQ(left, (std::set<std::string>{mine, "scores.json",
+                                         "scores.json.tmp" + std::to_string(::getpid()) + ".0",
+                                         "fresh.json.tmp" + std::to_string(dead) + ".0"}));
+  EXPECT_EQ(RemoveStaleTemporaries(tmp / "missing"), 0);
 }
 
 }  // namespace
