@@ -3,3 +3,5 @@ target_link_libraries(bench_eval PRIVATE bopeval_eval bopeval_metrics bopeval_re
 include(${CMAKE_CURRENT_SOURCE_DIR}/mrcnet.cmake)
 add_executable(bench_depth_decode bench_depth_decode.cc)
 target_link_libraries(bench_depth_decode PRIVATE bopeval_dataset opencv::imgcodecs opencv::core fmt::fmt)
+add_executable(bench_vsd bench_vsd.cc)
+target_link_libraries(bench_vsd PRIVATE bopeval_eval bopeval_metrics bopeval_render bopeval_dataset fmt::fmt TBB::tbb)

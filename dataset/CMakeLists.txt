@@ -5,7 +5,9 @@ add_library(bopeval_dataset
 target_include_directories(bopeval_dataset PUBLIC ${BOPEVAL_ROOT})
 # libspng (Debian's libspng-dev) decodes the depth PNGs.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET spng)
+pkg_check_modules(SPNG REQUIRED IMPORTED_TARGET GLOBAL spng)
+# libdeflate (libdeflate-dev) inflates the common depth PNGs for VSD about twice as fast.
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 target_link_libraries(bopeval_dataset
   PUBLIC bopeval_core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt PkgConfig::SPNG assimp::assimp opencv::imgcodecs opencv::imgproc opencv::core)
+  PRIVATE fmt::fmt PkgConfig::SPNG PkgConfig::DEFLATE assimp::assimp opencv::imgcodecs opencv::imgproc opencv::core)

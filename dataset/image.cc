@@ -1,9 +1,12 @@
 #include "dataset/image.h"
 
 #include <fmt/format.h>
+#include <libdeflate.h>
 #include <spng.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -80,7 +83,190 @@ DepthImage DecodePngDepth(const std::string& bytes, const std::string& file, flo
   return d;
 }
 
+// Reads a whole file into buf (reused between calls).
+void ReadFileInto(const std::filesystem::path& path, std::string* buf) {
+  std::unique_ptr<FILE, decltype(&std::fclose)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw InputError(path.string(), 0, "", "cannot open file (missing or unreadable)");
+  buf->clear();
+  char chunk[1 << 16];
+  size_t n = 0;
+  while ((n = std::fread(chunk, 1, sizeof chunk, f.get())) > 0) buf->append(chunk, n);
+  if (std::ferror(f.get()))
+    throw InputError(path.string(), 0, "", "cannot open file (missing or unreadable)");
+}
+
+// LoadDepthImageRows for a PNG; false for an interlaced one (rows do not come in order).
+bool DecodePngDepthRows(const std::string& bytes, const std::string& file, float scale,
+                        int expected_width, int expected_height, int row_begin, int row_end,
+                        DepthImage* out) {
+  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(0), &spng_ctx_free);
+  if (!ctx) throw std::bad_alloc();
+  const auto fail = [&](int err) {
+    throw InputError(file, 0, "", fmt::format("cannot decode depth image: {}", spng_strerror(err)));
+  };
+  spng_set_image_limits(ctx.get(), 1 << 15, 1 << 15);
+  if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
+  spng_ihdr ihdr;
+  if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
+  const int channels = ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE         ? 1
+                       : ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE_ALPHA ? 2
+                       : ihdr.color_type == SPNG_COLOR_TYPE_TRUECOLOR_ALPHA ? 4
+                                                                            : 3;
+  CheckDepthFormat(file, channels, ihdr.bit_depth == 16, ihdr.bit_depth == 8);
+  const int width = static_cast<int>(ihdr.width), height = static_cast<int>(ihdr.height);
+  CheckDepthSize(file, width, height, expected_width, expected_height);
+  if (ihdr.interlace_method != SPNG_INTERLACE_NONE) return false;
+  out->width = width;
+  out->height = height;
+  out->data.resize(static_cast<size_t>(width) * height);
+  row_begin = std::max(row_begin, 0);
+  row_end = std::min(row_end, height);
+  if (row_end <= row_begin) return true;
+  size_t size = 0;
+  if (int e = spng_decoded_image_size(ctx.get(), SPNG_FMT_PNG, &size)) fail(e);
+  if (int e = spng_decode_image(ctx.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_DECODE_PROGRESSIVE))
+    fail(e);
+  thread_local std::vector<std::uint16_t> row;
+  row.resize(static_cast<size_t>(width));
+  for (int y = 0; y < row_end; ++y) {
+    const int e = spng_decode_row(ctx.get(), row.data(), row.size() * 2);
+    if (e != 0 && !(e == SPNG_EOI && y == height - 1)) fail(e);
+    if (y < row_begin) continue;
+    float* dst = out->data.data() + static_cast<size_t>(y) * width;
+    for (int x = 0; x < width; ++x)
+      dst[x] = static_cast<float>(row[static_cast<size_t>(x)]) * scale;
+  }
+  return true;
+}
+
+// The common BOP depth PNG (IHDR, IDAT..., IEND; 16-bit grayscale, not interlaced) decoded
+// with libdeflate, about twice as fast as zlib's inflate, and unfiltered here: rows
+// [row_begin, row_end) into *out as LoadDepthImage would give them. Every chunk's CRC is
+// checked, and the zlib stream's Adler-32. Returns false for anything else (other chunks or
+// formats, a damaged file): the caller then decodes with libspng, which gives the verdict.
+bool DecodeSimplePngDepthRows(const std::string& bytes, float scale, int expected_width,
+                              int expected_height, int row_begin, int row_end, DepthImage* out) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const size_t n = bytes.size();
+  auto be32 = [&](size_t at) {
+    return (std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
+           (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]};
+  };
+  thread_local std::vector<unsigned char> idat;
+  idat.clear();
+  size_t at = 8;
+  int width = 0, height = 0;
+  bool seen_ihdr = false, seen_iend = false;
+  while (at + 12 <= n && !seen_iend) {
+    const std::uint32_t len = be32(at);
+    if (len > n - at - 12) return false;
+    const unsigned char* type = b + at + 4;
+    const unsigned char* data = b + at + 8;
+    if (libdeflate_crc32(0, type, len + 4) != be32(at + 8 + len)) return false;
+    if (std::memcmp(type, "IHDR", 4) == 0) {
+      if (seen_ihdr || at != 8 || len != 13) return false;
+      const std::uint32_t w = be32(at + 8), h = be32(at + 12);
+      // 16-bit, grayscale, deflate, adaptive filtering, no interlace; libspng's size limit.
+      if (w == 0 || h == 0 || w > (1u << 15) || h > (1u << 15) || data[8] != 16 || data[9] != 0 ||
+          data[10] != 0 || data[11] != 0 || data[12] != 0)
+        return false;
+      width = static_cast<int>(w);
+      height = static_cast<int>(h);
+      seen_ihdr = true;
+    } else if (std::memcmp(type, "IDAT", 4) == 0) {
+      if (!seen_ihdr) return false;
+      idat.insert(idat.end(), data, data + len);
+    } else if (std::memcmp(type, "IEND", 4) == 0) {
+      if (len != 0 || idat.empty()) return false;
+      seen_iend = true;
+    } else {
+      return false;
+    }
+    at += 12 + static_cast<size_t>(len);
+  }
+  if (!seen_iend || at != n) return false;
+  if ((expected_width > 0 && width != expected_width) ||
+      (expected_height > 0 && height != expected_height))
+    return false;
+  row_begin = std::max(row_begin, 0);
+  row_end = std::min(row_end, height);
+  out->width = width;
+  out->height = height;
+  out->data.resize(static_cast<size_t>(width) * height);
+  if (row_end <= row_begin) return true;  // the header only
+  const size_t stride = 1 + 2 * static_cast<size_t>(width);
+  thread_local std::vector<unsigned char> raw;
+  raw.resize(stride * static_cast<size_t>(height));
+  thread_local std::unique_ptr<libdeflate_decompressor, decltype(&libdeflate_free_decompressor)>
+      dec(libdeflate_alloc_decompressor(), &libdeflate_free_decompressor);
+  if (!dec) throw std::bad_alloc();
+  // The stream must fill the image exactly (libdeflate checks the Adler-32).
+  if (libdeflate_zlib_decompress(dec.get(), idat.data(), idat.size(), raw.data(), raw.size(),
+                                 nullptr) != LIBDEFLATE_SUCCESS)
+    return false;
+  // Unfilter rows [0, row_end) in place (2 bytes per pixel: the left neighbour is 2 back).
+  const size_t row_bytes = stride - 1;
+  for (int y = 0; y < row_end; ++y) {
+    unsigned char* cur = raw.data() + static_cast<size_t>(y) * stride;
+    const unsigned char filter = cur[0];
+    unsigned char* x = cur + 1;
+    const unsigned char* up = y > 0 ? x - stride : nullptr;
+    switch (filter) {
+      case 0:
+        break;
+      case 1:
+        for (size_t i = 2; i < row_bytes; ++i) x[i] = static_cast<unsigned char>(x[i] + x[i - 2]);
+        break;
+      case 2:
+        if (up)
+          for (size_t i = 0; i < row_bytes; ++i) x[i] = static_cast<unsigned char>(x[i] + up[i]);
+        break;
+      case 3:
+        for (size_t i = 0; i < row_bytes; ++i) {
+          const unsigned a = i >= 2 ? x[i - 2] : 0, u = up ? up[i] : 0;
+          x[i] = static_cast<unsigned char>(x[i] + ((a + u) >> 1));
+        }
+        break;
+      case 4:
+        for (size_t i = 0; i < row_bytes; ++i) {
+          const int a = i >= 2 ? x[i - 2] : 0, u = up ? up[i] : 0,
+                    c = (up && i >= 2) ? up[i - 2] : 0;
+          const int p = a + u - c, pa = std::abs(p - a), pb = std::abs(p - u), pc = std::abs(p - c);
+          const int pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? u : c);
+          x[i] = static_cast<unsigned char>(x[i] + pred);
+        }
+        break;
+      default:
+        return false;
+    }
+  }
+  for (int y = row_begin; y < row_end; ++y) {
+    const unsigned char* x = raw.data() + static_cast<size_t>(y) * stride + 1;
+    float* dst = out->data.data() + static_cast<size_t>(y) * width;
+    for (int i = 0; i < width; ++i)
+      dst[i] = static_cast<float>((unsigned{x[2 * i]} << 8) | x[2 * i + 1]) * scale;
+  }
+  return true;
+}
+
 }  // namespace
+
+void LoadDepthImageRows(const std::filesystem::path& path, double depth_scale, int expected_width,
+                        int expected_height, int row_begin, int row_end, DepthImage* out) {
+  const std::string file = path.string();
+  if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "depth image not found");
+  thread_local std::string bytes;
+  ReadFileInto(path, &bytes);
+  const float scale = static_cast<float>(depth_scale);
+  if (HasPngSignature(bytes) && DecodeSimplePngDepthRows(bytes, scale, expected_width,
+                                                         expected_height, row_begin, row_end, out))
+    return;
+  if (HasPngSignature(bytes) &&
+      DecodePngDepthRows(bytes, file, static_cast<float>(depth_scale), expected_width,
+                         expected_height, row_begin, row_end, out))
+    return;
+  *out = LoadDepthImage(path, depth_scale, expected_width, expected_height);
+}
 
 DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale, int expected_width,
                           int expected_height) {

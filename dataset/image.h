@@ -22,6 +22,14 @@ struct DepthImage {
 DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
                           int expected_width = 0, int expected_height = 0);
 
+// Rows [row_begin, row_end) of the depth image at path into *out (resized to width x height;
+// its buffer is reused from call to call), with the values LoadDepthImage gives there; rows
+// outside the range are left unspecified. Same checks of the file and its header. A
+// non-interlaced PNG is decoded only up to row_end (row_end <= row_begin: the header only),
+// so damage after those rows goes unnoticed.
+void LoadDepthImageRows(const std::filesystem::path& path, double depth_scale, int expected_width,
+                        int expected_height, int row_begin, int row_end, DepthImage* out);
+
 // Binary mask (0/255 in files). Row-major, 1 byte per pixel.
 struct Mask {
   int width = 0;

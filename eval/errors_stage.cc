@@ -80,10 +80,9 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
         nn_index[j.obj_id] = std::make_unique<ModelNnIndex>(data.models.at(j.obj_id).vertices);
   }
 
-  // The errors of one job; VSD also needs the image's test depth and the GT renders of its
-  // instances (gt_id -> render).
-  auto compute = [&](size_t ji, const DepthImage* depth,
-                     const std::map<int, DepthPatch>* gt_renders) {
+  // The errors of one job; VSD's come computed per image (one per GT instance of the object,
+  // in gt_id order).
+  auto compute = [&](size_t ji, const std::vector<std::vector<double>>* vsd_values) {
     const Job& j = jobs[ji];
     const Estimate& est = results.estimates[j.est_index];
     const SceneData& sd = data.scenes.at(j.scene_id);
@@ -111,9 +110,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
       auto pts = [&]() -> const Points3& { return data.models.at(j.obj_id).vertices; };
       switch (type) {
         case ErrorType::kVsd:
-          ge.values = ComputeVsdErrors(*opt.renderer, j.obj_id, info.diameter, cam_from_model_est,
-                                       cam_from_model_gt, gt_renders->at(gt_id), cam.K, *depth,
-                                       vsd_delta, opt.vsd_taus, opt.vsd_normalized_by_diameter);
+          ge.values = (*vsd_values)[r.errors.size()];
           break;
         case ErrorType::kMssd:
           ge.values = {opt.precheck && CentersFarApart(t_e, t_g, info.diameter)
@@ -162,13 +159,13 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
                     opt.quiet);
   if (type != ErrorType::kVsd) {
     tbb::parallel_for(size_t(0), jobs.size(), [&](size_t ji) {
-      records[ji] = compute(ji, nullptr, nullptr);
+      records[ji] = compute(ji, nullptr);
       progress.Add();
     });
   } else {
-    // VSD streams image by image: an image's test depth and the GT renders of its instances
-    // live only while its jobs run, so memory does not grow with the number of images (at
-    // most about one image per worker thread is alive). Jobs come grouped by image.
+    // VSD streams image by image: an image's test depth and renders live only while its jobs
+    // run (on one thread), so memory does not grow with the number of images. Jobs come
+    // grouped by image.
     std::vector<std::pair<size_t, size_t>> images;  // [begin, end) of each image's jobs
     for (size_t b = 0; b < jobs.size();) {
       size_t e = b + 1;
@@ -178,6 +175,10 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
       images.emplace_back(b, e);
       b = e;
     }
+    VsdParams vp;
+    vp.delta = vsd_delta;
+    vp.taus = opt.vsd_taus;
+    vp.normalized_by_diameter = opt.vsd_normalized_by_diameter;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, images.size(), 1), [&](const tbb::blocked_range<size_t>& rr) {
           for (size_t ii = rr.begin(); ii != rr.end(); ++ii) {
@@ -185,32 +186,30 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
             const int scene_id = jobs[b].scene_id, im_id = jobs[b].im_id;
             const SceneData& sd = data.scenes.at(scene_id);
             const CameraInfo& cam = sd.camera.at(im_id);
-            const DepthImage depth = LoadDepthImage(paths.Depth(scene_id, im_id), cam.depth_scale,
-                                                    data.params.im_width, data.params.im_height);
-            // One GT render per GT instance that some estimate of the image is compared with.
             const std::vector<GtInstance>& im_gt = sd.gt.at(im_id);
-            std::vector<int> gt_ids;
-            for (int g = 0; g < static_cast<int>(im_gt.size()); ++g) {
-              for (size_t ji = b; ji < e; ++ji) {
-                if (jobs[ji].obj_id == im_gt[g].obj_id) {
-                  gt_ids.push_back(g);
-                  break;
-                }
-              }
+            VsdImageJob vj;
+            vj.renderer = opt.renderer;
+            vj.K = cam.K;
+            vj.width = data.params.im_width;
+            vj.height = data.params.im_height;
+            vj.depth_path = paths.Depth(scene_id, im_id);
+            vj.depth_scale = cam.depth_scale;
+            vj.params = vp;
+            for (const GtInstance& gt : im_gt) vj.gts.push_back({gt.obj_id, &gt.cam_from_model});
+            for (size_t ji = b; ji < e; ++ji) {
+              VsdImageJob::Est est;
+              est.obj_id = jobs[ji].obj_id;
+              est.cam_from_model = &results.estimates[jobs[ji].est_index].cam_from_model;
+              est.diameter = data.models_info.at(jobs[ji].obj_id).diameter;
+              for (int g = 0; g < static_cast<int>(im_gt.size()); ++g)
+                if (im_gt[g].obj_id == est.obj_id) est.gts.push_back(g);
+              vj.ests.push_back(std::move(est));
             }
-            std::vector<DepthPatch> renders(gt_ids.size());
-            tbb::parallel_for(size_t(0), gt_ids.size(), [&](size_t k) {
-              const GtInstance& gt = im_gt[gt_ids[k]];
-              renders[k] = RenderGtForVsd(*opt.renderer, gt.obj_id, gt.cam_from_model, cam.K,
-                                          data.params.im_width, data.params.im_height);
-            });
-            std::map<int, DepthPatch> gt_renders;
-            for (size_t k = 0; k < gt_ids.size(); ++k)
-              gt_renders.emplace(gt_ids[k], std::move(renders[k]));
-            tbb::parallel_for(b, e, [&](size_t ji) {
-              records[ji] = compute(ji, &depth, &gt_renders);
+            const auto values = ComputeImageVsdErrors(vj);
+            for (size_t ji = b; ji < e; ++ji) {
+              records[ji] = compute(ji, &values[ji - b]);
               progress.Add();
-            });
+            }
           }
         });
   }

@@ -49,6 +49,10 @@ class ModelScene {
   void IntersectPacket(const Eigen::Vector3d& origin, const Eigen::Vector3d* directions, int count,
                        RayHit* hits) const;
 
+  // The mesh (model frame, mm): vertex columns and vertex-index columns of the triangles.
+  const Eigen::Matrix<double, 3, Eigen::Dynamic>& vertices() const { return vertices_; }
+  const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces() const { return faces_; }
+
   // Geometric normal of a face, (v1 - v0) x (v2 - v0), not normalised, model frame.
   Eigen::Vector3d FaceNormal(int face) const { return face_normals_.col(face); }
 

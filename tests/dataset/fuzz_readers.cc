@@ -66,7 +66,13 @@ void Read(const std::string& bytes) {
   } else if (g_target == "ply") {
     LoadPlyModel(WriteInput(bytes, "obj_000001.ply"), 1);
   } else if (g_target == "depth_png") {
-    LoadDepthImage(WriteInput(bytes, "depth.png"), 0.1);
+    const auto path = WriteInput(bytes, "depth.png");
+    try {  // VSD's row reader (libdeflate fast path) on the same bytes, then the whole image
+      DepthImage rows;
+      LoadDepthImageRows(path, 0.1, 0, 0, 1, 40, &rows);
+    } catch (const InputError&) {
+    }
+    LoadDepthImage(path, 0.1);
   } else if (g_target == "mask_png") {
     LoadMask(WriteInput(bytes, "mask.png"));
   } else {

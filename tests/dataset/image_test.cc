@@ -2,7 +2,11 @@
 #include "dataset/image.h"
 
 #include <gtest/gtest.h>
+#include <spng.h>
 
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
 #include <string>
 
 #include "core/input_error.h"
@@ -83,6 +87,94 @@ TEST(DepthImage, BrokenPngIsOneErrorAndNoDecoderMessage) {
     }
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   }
+}
+
+// 16-bit grayscale PNG written by libspng with one filter for every row (or its adaptive
+// choice), interlaced or not.
+void WriteSpngDepth(const std::filesystem::path& path, int w, int h,
+                    const std::vector<std::uint16_t>& raw, int filter_choice, bool interlaced) {
+  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(SPNG_CTX_ENCODER),
+                                                          &spng_ctx_free);
+  spng_set_option(ctx.get(), SPNG_ENCODE_TO_BUFFER, 1);
+  spng_set_option(ctx.get(), SPNG_FILTER_CHOICE, filter_choice);
+  spng_ihdr ihdr{};
+  ihdr.width = static_cast<std::uint32_t>(w);
+  ihdr.height = static_cast<std::uint32_t>(h);
+  ihdr.bit_depth = 16;
+  ihdr.color_type = SPNG_COLOR_TYPE_GRAYSCALE;
+  ihdr.interlace_method = interlaced ? SPNG_INTERLACE_ADAM7 : SPNG_INTERLACE_NONE;
+  ASSERT_EQ(spng_set_ihdr(ctx.get(), &ihdr), 0);
+  ASSERT_EQ(
+      spng_encode_image(ctx.get(), raw.data(), raw.size() * 2, SPNG_FMT_PNG, SPNG_ENCODE_FINALIZE),
+      0);
+  size_t size = 0;
+  int err = 0;
+  void* buf = spng_get_png_buffer(ctx.get(), &size, &err);
+  ASSERT_EQ(err, 0);
+  WriteFileAtomic(path, std::string(static_cast<const char*>(buf), size));
+  std::free(buf);
+}
+
+// The rows VSD reads (libdeflate + own unfiltering for plain 16-bit PNGs, libspng for the
+// rest) hold exactly LoadDepthImage's values, for every PNG filter, a partial range, an empty
+// range and an interlaced file; damage inside the rows read is still an error.
+TEST(DepthImage, RowsMatchTheWholeImageForEveryFilter) {
+  const test_support::TempDir dir("depth_rows");
+  const int w = 37, h = 23;
+  std::vector<std::uint16_t> raw(static_cast<size_t>(w) * h);
+  std::uint32_t state = 12345;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    // Smooth areas, noise, zeros and extremes, so that every filter has work to do.
+    raw[i] = (i % 11 == 0) ? 0
+             : (i % 13 == 0)
+                 ? 65535
+                 : static_cast<std::uint16_t>((i % 7 < 3) ? 1000 + 3 * (i % static_cast<size_t>(w))
+                                                          : (state >> 16));
+  }
+  const std::pair<const char*, int> filters[] = {
+      {"none", SPNG_FILTER_CHOICE_NONE},   {"sub", SPNG_FILTER_CHOICE_SUB},
+      {"up", SPNG_FILTER_CHOICE_UP},       {"avg", SPNG_FILTER_CHOICE_AVG},
+      {"paeth", SPNG_FILTER_CHOICE_PAETH}, {"all", SPNG_FILTER_CHOICE_ALL}};
+  DepthImage rows;  // reused across calls, as the errors stage does
+  for (bool interlaced : {false, true}) {
+    for (const auto& [name, choice] : filters) {
+      SCOPED_TRACE(std::string(name) + (interlaced ? " interlaced" : ""));
+      const std::filesystem::path f = dir / (std::string(name) + (interlaced ? "_i" : "") + ".png");
+      WriteSpngDepth(f, w, h, raw, choice, interlaced);
+      const DepthImage full = LoadDepthImage(f, 0.1);
+      ASSERT_EQ(full.data.size(), raw.size());
+      EXPECT_EQ(full.at(3, 1), static_cast<float>(raw[static_cast<size_t>(w) + 3]) * 0.1f);
+      for (const auto& [r0, r1] : {std::pair{0, h}, std::pair{5, 17}, std::pair{-3, 99},
+                                   std::pair{22, 23}, std::pair{9, 9}}) {
+        LoadDepthImageRows(f, 0.1, w, h, r0, r1, &rows);
+        ASSERT_EQ(rows.width, w);
+        ASSERT_EQ(rows.height, h);
+        for (int y = std::max(r0, 0); y < std::min(r1, h); ++y)
+          for (int x = 0; x < w; ++x) ASSERT_EQ(rows.at(x, y), full.at(x, y)) << x << "," << y;
+      }
+    }
+  }
+  // A size mismatch and damage in the rows read are errors naming the file.
+  EXPECT_THROW(LoadDepthImageRows(dir / "paeth.png", 0.1, w + 1, h, 0, h, &rows), InputError);
+  const std::string bytes = ReadFileText(dir / "paeth.png");
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] ^= 0x5a;
+  WriteFileAtomic(dir / "flipped.png", flipped);
+  WriteFileAtomic(dir / "truncated.png", bytes.substr(0, bytes.size() - 30));
+  for (const char* bad : {"flipped.png", "truncated.png"}) {
+    SCOPED_TRACE(bad);
+    testing::internal::CaptureStderr();
+    try {
+      LoadDepthImageRows(dir / bad, 0.1, w, h, 0, h, &rows);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), (dir / bad).string());
+      EXPECT_NE(std::string(e.what()).find("cannot decode depth image"), std::string::npos);
+    }
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  }
+  EXPECT_THROW(LoadDepthImageRows(dir / "missing.png", 0.1, w, h, 0, h, &rows), InputError);
 }
 
 }  // namespace
