@@ -1,5 +1,5 @@
 // Where the VSD errors stage spends its time, per part, on a dataset:
-//   bench_vsd DATASETS_PATH RESULTS_CSV [--reps N] [--no-eval]
+//   bench_vsd DATASETS_PATH RESULTS_CSV [--reps N] [--no-eval] [--im-width W --im-height H]
 // Prints, single-threaded (thread CPU ms): the parts of the errors stage's pipeline
 // (ComputeImageVsdErrors: depth PNG decode of the needed rows, GT renders, estimate renders,
 // VSD arithmetic) next to the same parts done the way the stage did them before (whole depth
@@ -153,19 +153,25 @@ void PrintParts(const char* name, const VsdPartTimes& t, size_t n_est) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    fmt::print(stderr, "usage: bench_vsd DATASETS_PATH RESULTS_CSV [--reps N] [--no-eval]\n");
+    fmt::print(stderr,
+               "usage: bench_vsd DATASETS_PATH RESULTS_CSV [--reps N] [--no-eval] [--im-width W "
+               "--im-height H]\n");
     return 2;
   }
   const std::filesystem::path datasets = argv[1], csv = argv[2];
   int reps = 3;
   bool run_eval = true;
+  DatasetOverrides overrides;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::stoi(argv[++i]));
     if (a == "--no-eval") run_eval = false;
+    if (a == "--im-width" && i + 1 < argc) overrides.im_width = std::stoi(argv[++i]);
+    if (a == "--im-height" && i + 1 < argc) overrides.im_height = std::stoi(argv[++i]);
   }
   DatasetOptions lo;
   lo.datasets_path = datasets;
+  lo.overrides = overrides;
   const ResultFileName name = ParseResultFileName(csv);
   const DatasetData data = LoadDatasetData(name.dataset, name.split, name.split_type, lo);
   const ResultsData results = LoadResults(csv, data);
@@ -218,6 +224,7 @@ int main(int argc, char** argv) {
   if (run_eval) {
     EvalOptions opt;
     opt.input.datasets_path = datasets;
+    opt.input.overrides = overrides;
     opt.out_dir = std::filesystem::temp_directory_path() / "bopeval_bench_vsd";
     opt.quiet = true;
     double wall[2] = {1e30, 1e30};

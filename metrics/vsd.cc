@@ -33,13 +33,24 @@ PixelBox NonZeroBox(const DepthImage& d) {
   return box;
 }
 
+// Row y, columns [x0, x1), of a render into out (0 = background).
 struct FullImage {
   const DepthImage& d;
-  float at(int x, int y) const { return d.at(x, y); }
+  void Row(int y, int x0, int x1, float* out) const {
+    std::copy_n(d.data.data() + static_cast<size_t>(y) * d.width + x0, x1 - x0, out);
+  }
 };
 struct Patch {
   const DepthPatch& d;
-  float at(int x, int y) const { return d.at(x, y); }
+  void Row(int y, int x0, int x1, float* out) const {
+    std::fill(out, out + (x1 - x0), 0.0f);
+    if (y < d.box.y0 || y >= d.box.y1) return;
+    const int a = std::max(x0, d.box.x0), b = std::min(x1, d.box.x1);
+    if (a >= b) return;
+    std::copy_n(
+        d.depth.data.data() + static_cast<size_t>(y - d.box.y0) * d.depth.width + (a - d.box.x0),
+        b - a, out + (a - x0));
+  }
 };
 
 // Steps B-D of §3.2 over the pixels of box (pixels outside must have no render in either).
@@ -54,18 +65,25 @@ VsdStats VsdInBox(const DepthImage& test, const EstImage& est, const GtImage& gt
   VsdStats stats;
   if (!box.empty()) {
     const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
-    std::vector<double> xs(static_cast<size_t>(box.x1 - box.x0));
+    const size_t w = static_cast<size_t>(box.x1 - box.x0);
+    thread_local std::vector<double> xs;
+    thread_local std::vector<float> est_row, gt_row;
+    xs.resize(w);
+    est_row.resize(w);
+    gt_row.resize(w);
     for (int x = box.x0; x < box.x1; ++x) xs[static_cast<size_t>(x - box.x0)] = (x - cx) / fx;
+    const bool step = p.cost == VsdCost::kStep;
     for (int y = box.y0; y < box.y1; ++y) {
       const double py = (y - cy) / fy;
-      const size_t row = static_cast<size_t>(y) * test.width;
-      for (int x = box.x0; x < box.x1; ++x) {
-        const size_t i = row + x;
-        const float de = est.at(x, y);
-        const float dg = gt.at(x, y);
+      const float* test_row = test.data.data() + static_cast<size_t>(y) * test.width + box.x0;
+      est.Row(y, box.x0, box.x1, est_row.data());
+      gt.Row(y, box.x0, box.x1, gt_row.data());
+      for (size_t xi = 0; xi < w; ++xi) {
+        const float de = est_row[xi];
+        const float dg = gt_row[xi];
         if (de == 0.0f && dg == 0.0f) continue;  // neither mask can contain the pixel
-        const double px = xs[static_cast<size_t>(x - box.x0)];
-        const double dist_test = DepthToDistance(test.data[i], px, py);
+        const double px = xs[xi];
+        const double dist_test = DepthToDistance(test_row[xi], px, py);
         const double dist_est = DepthToDistance(de, px, py);
         const double dist_gt = DepthToDistance(dg, px, py);
         const bool v_gt = IsVisible(dist_test, dist_gt, delta, p.visib_mode);
@@ -77,12 +95,10 @@ VsdStats VsdInBox(const DepthImage& test, const EstImage& est, const GtImage& gt
         ++stats.inter_count;
         double e = std::abs(dist_gt - dist_est);
         if (p.normalized_by_diameter) e /= diameter;
-        for (size_t k = 0; k < num_taus; ++k) {
-          if (p.cost == VsdCost::kStep) {
-            step_counts[k] += e >= p.taus[k] ? 1 : 0;
-          } else {
-            cost_sums[k] += std::min(e / p.taus[k], 1.0);
-          }
+        if (step) {
+          for (size_t k = 0; k < num_taus; ++k) step_counts[k] += e >= p.taus[k] ? 1 : 0;
+        } else {
+          for (size_t k = 0; k < num_taus; ++k) cost_sums[k] += std::min(e / p.taus[k], 1.0);
         }
       }
     }

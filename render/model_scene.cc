@@ -60,13 +60,16 @@ ModelScene::ModelScene(const ObjectModel& model)
   }
   face_normals_.resize(3, faces_.cols());
   face_offsets_.resize(faces_.cols());
+  face_norms_.resize(faces_.cols());
   for (long f = 0; f < faces_.cols(); ++f) {
     const Eigen::Vector3d v0 = vertices_.col(faces_(0, f));
     const Eigen::Vector3d v1 = vertices_.col(faces_(1, f));
     const Eigen::Vector3d v2 = vertices_.col(faces_(2, f));
     face_normals_.col(f) = (v1 - v0).cross(v2 - v0);
     face_offsets_[f] = face_normals_.col(f).dot(v0);
+    face_norms_[f] = face_normals_.col(f).norm();
   }
+  extent_ = vertices_.cwiseAbs().maxCoeff();
   box_min_ = vertices_.rowwise().minCoeff();
   box_max_ = vertices_.rowwise().maxCoeff();
 
@@ -120,7 +123,7 @@ double ModelScene::RefineDistance(const Eigen::Vector3d& origin, const Eigen::Ve
   const double denom = n.dot(direction);
   const double s = (face_offsets_[face] - n.dot(origin)) / denom;
   // Grazing rays: the plane solution is ill-conditioned; Embree's value is as good.
-  if (!std::isfinite(s) || std::abs(denom) <= 1e-9 * n.norm() * direction.norm() ||
+  if (!std::isfinite(s) || std::abs(denom) <= 1e-9 * face_norms_[face] * direction.norm() ||
       std::abs(s - embree_s) > 1e-3 * std::max(1.0, std::abs(s))) {
     return embree_s;
   }

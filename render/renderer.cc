@@ -53,13 +53,11 @@ std::vector<std::uint8_t> CoveredTiles(const ModelScene& scene, const Pose& cam_
   vs.resize(static_cast<size_t>(n));
   const Eigen::Matrix3d& R = cam_from_model.R;
   const Eigen::Vector3d& t = cam_from_model.t;
-  double z_min = std::numeric_limits<double>::infinity(), extent = 0.0;
+  double z_min = std::numeric_limits<double>::infinity();
   for (long i = 0; i < n; ++i) {
-    const Eigen::Vector3d v = verts.col(i);
-    const Eigen::Vector3d p = R * v + t;
+    const Eigen::Vector3d p = R * verts.col(i) + t;
     if (!(p.z() > 0.0)) return {};
     z_min = std::min(z_min, p.z());
-    extent = std::max(extent, v.cwiseAbs().maxCoeff());
     us[static_cast<size_t>(i)] = camera.fx * p.x() / p.z() + camera.cx;
     vs[static_cast<size_t>(i)] = camera.fy * p.y() / p.z() + camera.cy;
   }
@@ -67,7 +65,7 @@ std::vector<std::uint8_t> CoveredTiles(const ModelScene& scene, const Pose& cam_
   // Embree intersects in (model frame: the mesh and the camera centre): float rounding is
   // ~1e-7 of that size; require a pixel to be at least 1e-3 of it.
   const Eigen::Vector3d centre = R.transpose() * (-t);
-  const double scale = std::max(extent, centre.cwiseAbs().maxCoeff());
+  const double scale = std::max(scene.extent(), centre.cwiseAbs().maxCoeff());
   const double footprint = z_min / std::max(std::abs(camera.fx), std::abs(camera.fy));
   if (!(footprint >= 1e-3 * scale) || !std::isfinite(scale)) return {};
   const int tx = (box.x1 - box.x0 + kTileW - 1) / kTileW;
