@@ -4,7 +4,7 @@
 // (ComputeImageVsdErrors: depth PNG decode of the needed rows, GT renders, estimate renders,
 // VSD arithmetic) next to the same parts done the way the stage did them before (whole depth
 // decoded, every GT instance of the image's objects rendered, the estimate rendered once per
-// GT pair, no tile culling), per estimate and per image; then the whole VSD errors stage
+// GT pair), per estimate and per image; then the whole VSD errors stage
 // (ComputeErrors) with 1 and 2 threads (CPU and wall), and the whole BOP'19 evaluation
 // (RunEval, default errors vsd,mssd,mspd, files written to a temporary folder) with 1 and 2
 // threads. Every figure is the best of --reps runs (default 3).
@@ -86,7 +86,6 @@ VsdPartTimes FormerPipeline(const std::vector<VsdImageJob>& images) {
   VsdPartTimes t;
   RenderOptions ro;
   ro.parallel = false;
-  ro.cull_tiles = false;
   for (const VsdImageJob& vj : images) {
     double c = ThreadCpu();
     const DepthImage depth = LoadDepthImage(vj.depth_path, vj.depth_scale, vj.width, vj.height);

@@ -69,7 +69,7 @@ ModelScene::ModelScene(const ObjectModel& model)
     face_offsets_[f] = face_normals_.col(f).dot(v0);
     face_norms_[f] = face_normals_.col(f).norm();
   }
-  extent_ = vertices_.cwiseAbs().maxCoeff();
+
   box_min_ = vertices_.rowwise().minCoeff();
   box_max_ = vertices_.rowwise().maxCoeff();
 

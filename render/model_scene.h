@@ -49,12 +49,6 @@ class ModelScene {
   void IntersectPacket(const Eigen::Vector3d& origin, const Eigen::Vector3d* directions, int count,
                        RayHit* hits) const;
 
-  // The mesh (model frame, mm): vertex columns and vertex-index columns of the triangles.
-  const Eigen::Matrix<double, 3, Eigen::Dynamic>& vertices() const { return vertices_; }
-  const Eigen::Matrix<int, 3, Eigen::Dynamic>& faces() const { return faces_; }
-  // Largest |coordinate| of a vertex.
-  double extent() const { return extent_; }
-
   // Geometric normal of a face, (v1 - v0) x (v2 - v0), not normalised, model frame.
   Eigen::Vector3d FaceNormal(int face) const { return face_normals_.col(face); }
 
@@ -71,7 +65,6 @@ class ModelScene {
   Eigen::Matrix<double, 3, Eigen::Dynamic> face_normals_;  // (v1 - v0) x (v2 - v0)
   Eigen::VectorXd face_offsets_;                           // normal . v0
   Eigen::VectorXd face_norms_;                             // |normal|
-  double extent_ = 0.0;
   Eigen::Vector3d box_min_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d box_max_ = Eigen::Vector3d::Zero();
   std::unique_ptr<EmbreeHandles> embree_;

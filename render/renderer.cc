@@ -7,7 +7,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -34,65 +33,6 @@ int ClampToInt(double v, int lo, int hi) {
   return static_cast<int>(v);
 }
 
-// Packets are 4 x 4 pixel tiles (about 1.4x faster than 16 x 1 rows); a band is 4 rows.
-constexpr int kTileW = 4, kTileH = ModelScene::kPacketSize / kTileW;
-
-// Which 4x4 tiles of box (row-major, tiles_x per band) some triangle may cover: a hit point
-// of the ray through pixel (c, r) projects to (c + 0.5, r + 0.5), inside the projection of its
-// triangle, which lies in the box of the three projected vertices when all of them are in
-// front of the camera. Each face's box is widened by one pixel (Embree works in float; its
-// error is kept far below a pixel by the scale check). Empty when the test does not apply.
-std::vector<std::uint8_t> CoveredTiles(const ModelScene& scene, const Pose& cam_from_model,
-                                       const PinholeCamera& camera, const PixelBox& box,
-                                       int* tiles_x) {
-  const auto& verts = scene.vertices();
-  const auto& faces = scene.faces();
-  const long n = verts.cols();
-  thread_local std::vector<double> us, vs;
-  us.resize(static_cast<size_t>(n));
-  vs.resize(static_cast<size_t>(n));
-  const Eigen::Matrix3d& R = cam_from_model.R;
-  const Eigen::Vector3d& t = cam_from_model.t;
-  double z_min = std::numeric_limits<double>::infinity();
-  for (long i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = R * verts.col(i) + t;
-    if (!(p.z() > 0.0)) return {};
-    z_min = std::min(z_min, p.z());
-    us[static_cast<size_t>(i)] = camera.fx * p.x() / p.z() + camera.cx;
-    vs[static_cast<size_t>(i)] = camera.fy * p.y() / p.z() + camera.cy;
-  }
-  // A pixel's footprint at the nearest vertex against the size of the float coordinates
-  // Embree intersects in (model frame: the mesh and the camera centre): float rounding is
-  // ~1e-7 of that size; require a pixel to be at least 1e-3 of it.
-  const Eigen::Vector3d centre = R.transpose() * (-t);
-  const double scale = std::max(scene.extent(), centre.cwiseAbs().maxCoeff());
-  const double footprint = z_min / std::max(std::abs(camera.fx), std::abs(camera.fy));
-  if (!(footprint >= 1e-3 * scale) || !std::isfinite(scale)) return {};
-  const int tx = (box.x1 - box.x0 + kTileW - 1) / kTileW;
-  const int ty = (box.y1 - box.y0 + kTileH - 1) / kTileH;
-  std::vector<std::uint8_t> tiles(static_cast<size_t>(tx) * ty, 0);
-  for (long f = 0; f < faces.cols(); ++f) {
-    const size_t a = static_cast<size_t>(faces(0, f)), b = static_cast<size_t>(faces(1, f)),
-                 c = static_cast<size_t>(faces(2, f));
-    const double u_lo = std::min({us[a], us[b], us[c]}), u_hi = std::max({us[a], us[b], us[c]});
-    const double v_lo = std::min({vs[a], vs[b], vs[c]}), v_hi = std::max({vs[a], vs[b], vs[c]});
-    // Pixels whose centre is within one pixel of [u_lo, u_hi] x [v_lo, v_hi].
-    const double c0 = std::floor(u_lo - 1.5), c1 = std::floor(u_hi + 0.5);
-    const double r0 = std::floor(v_lo - 1.5), r1 = std::floor(v_hi + 0.5);
-    if (c1 < box.x0 || c0 >= box.x1 || r1 < box.y0 || r0 >= box.y1) continue;
-    const int k0 = (std::max(static_cast<int>(std::max(c0, -1.0)), box.x0) - box.x0) / kTileW;
-    const int k1 = (std::min(static_cast<int>(std::min(c1, 1e9)), box.x1 - 1) - box.x0) / kTileW;
-    const int b0 = (std::max(static_cast<int>(std::max(r0, -1.0)), box.y0) - box.y0) / kTileH;
-    const int b1 = (std::min(static_cast<int>(std::min(r1, 1e9)), box.y1 - 1) - box.y0) / kTileH;
-    for (int bi = b0; bi <= b1; ++bi) {
-      std::uint8_t* row = tiles.data() + static_cast<size_t>(bi) * tx;
-      std::fill(row + k0, row + k1 + 1, std::uint8_t{1});
-    }
-  }
-  *tiles_x = tx;
-  return tiles;
-}
-
 struct RowHits {
   int min_x = std::numeric_limits<int>::max();
   int max_x = std::numeric_limits<int>::min();
@@ -103,14 +43,8 @@ struct RowHits {
 // output does not depend on the schedule or the packet grouping). Returns the tight box of the
 // hits.
 template <typename OnHit>
-PixelBox CastRays(const ModelScene& scene, const Pose& cam_from_model, const ModelFromCam& m,
-                  const PinholeCamera& camera, const PixelBox& box, const RenderOptions& options,
-                  const OnHit& on_hit) {
-  int tiles_x = 0;
-  const std::vector<std::uint8_t> tiles =
-      options.packets && options.cull_tiles
-          ? CoveredTiles(scene, cam_from_model, camera, box, &tiles_x)
-          : std::vector<std::uint8_t>();
+PixelBox CastRays(const ModelScene& scene, const ModelFromCam& m, const PinholeCamera& camera,
+                  const PixelBox& box, const RenderOptions& options, const OnHit& on_hit) {
   std::vector<RowHits> row_hits(static_cast<size_t>(box.y1 - box.y0));
   auto emit = [&](int x, int y, const RayHit& hit) {
     if (!(static_cast<float>(hit.s) > 0.0f)) return;
@@ -124,18 +58,16 @@ PixelBox CastRays(const ModelScene& scene, const Pose& cam_from_model, const Mod
                                                                 (y + 0.5 - camera.cy) / camera.fy,
                                                                 1.0));
   };
-  // A band of 4 rows is rendered by exactly one task.
+  // Packets are 4 x 4 pixel tiles (about 1.4x faster than 16 x 1 rows); a band is 4 rows and
+  // is rendered by exactly one task.
+  constexpr int kTileW = 4, kTileH = ModelScene::kPacketSize / kTileW;
   const int band_rows = options.packets ? kTileH : 1;
   auto render_band = [&](int y_begin, int y_end) {
     Eigen::Vector3d dirs[ModelScene::kPacketSize];
     RayHit hits[ModelScene::kPacketSize];
     int xs[ModelScene::kPacketSize], ys[ModelScene::kPacketSize];
     if (options.packets) {
-      const std::uint8_t* band_tiles =
-          tiles.empty() ? nullptr
-                        : tiles.data() + static_cast<size_t>((y_begin - box.y0) / kTileH) * tiles_x;
       for (int x = box.x0; x < box.x1; x += kTileW) {
-        if (band_tiles != nullptr && band_tiles[(x - box.x0) / kTileW] == 0) continue;
         int count = 0;
         for (int y = y_begin; y < y_end; ++y) {
           for (int xi = x; xi < std::min(x + kTileW, box.x1); ++xi) {
@@ -284,17 +216,17 @@ RenderResult Renderer::Render(int obj_id, const Pose& cam_from_model, const Pinh
   const ModelFromCam m = Invert(cam_from_model);
   if (!m.model_from_cam.R.allFinite()) return out;  // singular R
 
-  out.hit_box = CastRays(scene, cam_from_model, m, camera, out.cast_box, options,
-                         [&](int x, int y, const RayHit& hit) {
-                           const size_t idx = static_cast<size_t>(y) * camera.width + x;
-                           out.depth.data[idx] = static_cast<float>(hit.s);
-                           if (options.output_mask) out.mask.data[idx] = 1;
-                           if (options.output_normals) {
-                             const Eigen::Vector3d n = m.normal_to_cam * scene.FaceNormal(hit.face);
-                             const double len = n.norm();
-                             if (len > 0.0) out.normals[idx] = (n / len).cast<float>();
-                           }
-                         });
+  out.hit_box =
+      CastRays(scene, m, camera, out.cast_box, options, [&](int x, int y, const RayHit& hit) {
+        const size_t idx = static_cast<size_t>(y) * camera.width + x;
+        out.depth.data[idx] = static_cast<float>(hit.s);
+        if (options.output_mask) out.mask.data[idx] = 1;
+        if (options.output_normals) {
+          const Eigen::Vector3d n = m.normal_to_cam * scene.FaceNormal(hit.face);
+          const double len = n.norm();
+          if (len > 0.0) out.normals[idx] = (n / len).cast<float>();
+        }
+      });
   return out;
 }
 
@@ -313,10 +245,9 @@ DepthPatch Renderer::RenderPatch(int obj_id, const Pose& cam_from_model,
   out.depth.width = box.x1 - box.x0;
   out.depth.height = box.y1 - box.y0;
   out.depth.data.assign(static_cast<size_t>(box.area()), 0.0f);
-  out.hit_box = CastRays(scene, cam_from_model, m, camera, box, options,
-                         [&](int x, int y, const RayHit& hit) {
-                           out.depth.at(x - box.x0, y - box.y0) = static_cast<float>(hit.s);
-                         });
+  out.hit_box = CastRays(scene, m, camera, box, options, [&](int x, int y, const RayHit& hit) {
+    out.depth.at(x - box.x0, y - box.y0) = static_cast<float>(hit.s);
+  });
   return out;
 }
 

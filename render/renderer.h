@@ -51,12 +51,6 @@ struct RenderOptions {
   // Trace 4x4 pixel tiles as 16-ray Embree packets (about 2.5x faster than single rays; the
   // images were identical to single-ray ones on every pose of the test data).
   bool packets = true;
-  // With packets: skip the 4x4 tiles that no triangle can reach (the projected box of every
-  // face, widened by a pixel, misses the tile). The skipped rays would all miss and the other
-  // packets are unchanged, so the image is the same. Off when a vertex is not in front of the
-  // camera, or the camera is so close to a large model that float rounding could approach a
-  // pixel.
-  bool cull_tiles = true;
   bool output_mask = false;     // fill RenderResult::mask
   bool output_normals = false;  // fill RenderResult::normals
 };

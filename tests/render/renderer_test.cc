@@ -238,36 +238,6 @@ class IcmiRenderTest : public ::testing::Test {
   std::vector<PosedGt> poses_;
 };
 
-// Skipping the 4x4 tiles no triangle reaches leaves every depth value and the hit box as
-// they were, on every GT pose of the golden case and on poses moved off the image's edges
-// and towards the camera.
-TEST_F(IcmiRenderTest, TileCullingDoesNotChangeTheImage) {
-  ASSERT_GT(poses_.size(), 40u);
-  RenderOptions no_cull;
-  no_cull.cull_tiles = false;
-  long compared = 0;
-  for (const PosedGt& p : poses_) {
-    const PinholeCamera cam = PinholeCamera::FromK(p.K, kW, kH);
-    for (const Eigen::Vector3d& shift :
-         {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(-180, 0, 0), Eigen::Vector3d(0, 150, -300),
-          Eigen::Vector3d(90, -60, 400)}) {
-      Pose pose = p.gt.cam_from_model;
-      pose.t += shift;
-      const DepthPatch a = ren_.RenderPatch(p.gt.obj_id, pose, cam, no_cull);
-      const DepthPatch b = ren_.RenderPatch(p.gt.obj_id, pose, cam);
-      ASSERT_EQ(a.box.x0, b.box.x0);
-      ASSERT_EQ(a.box.y0, b.box.y0);
-      ASSERT_EQ(a.depth.data, b.depth.data);
-      ASSERT_EQ(a.hit_box.x0, b.hit_box.x0);
-      ASSERT_EQ(a.hit_box.y0, b.hit_box.y0);
-      ASSERT_EQ(a.hit_box.x1, b.hit_box.x1);
-      ASSERT_EQ(a.hit_box.y1, b.hit_box.y1);
-      compared += static_cast<long>(a.depth.data.size());
-    }
-  }
-  EXPECT_GT(compared, 100000);
-}
-
 TEST_F(IcmiRenderTest, BoxRestrictionPacketsAndThreadsDoNotChangeTheImage) {
   ASSERT_GT(poses_.size(), 40u);
   for (const PosedGt& p : poses_) {
@@ -336,7 +306,8 @@ TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
   double max_rel = 0.0;
   int inside = 0, truncated = 0;
   for (const PosedGt& p : poses_) {
-    const DepthImage img = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH);
+    const DepthImage img =
+        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH);
     const DepthImage large =
         ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH, 3 * kW, 3 * kH);
     ASSERT_EQ(large.width, 3 * kW);
