@@ -67,9 +67,9 @@ ModelScene::ModelScene(const ObjectModel& model)
     const Eigen::Vector3d v2 = vertices_.col(faces_(2, f));
     face_normals_.col(f) = (v1 - v0).cross(v2 - v0);
     face_offsets_[f] = face_normals_.col(f).dot(v0);
-    face_norms_[f] = face_normals_.col(f).norm();
+    const Eigen::Vector3d n = face_normals_.col(f);  // as RefineDistance computes |n|
+    face_norms_[f] = n.norm();
   }
-
   box_min_ = vertices_.rowwise().minCoeff();
   box_max_ = vertices_.rowwise().maxCoeff();
 
