@@ -64,6 +64,7 @@ class ModelScene {
   Eigen::Matrix<int, 3, Eigen::Dynamic> faces_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> face_normals_;  // (v1 - v0) x (v2 - v0)
   Eigen::VectorXd face_offsets_;                           // normal . v0
+  Eigen::VectorXd face_norms_;                             // |normal|
   Eigen::Vector3d box_min_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d box_max_ = Eigen::Vector3d::Zero();
   std::unique_ptr<EmbreeHandles> embree_;
