@@ -50,11 +50,19 @@ std::filesystem::path RunGtInfo(const GtInfoRunOptions& c) {
   std::vector<Scene> loaded;
   std::set<int> obj_ids;
   for (int s : scenes) {
+    if (params.Layout(s).depth_dir.empty())  // HOT3D: calc_gt_info.py needs depth images
+      throw std::invalid_argument(
+          fmt::format("dataset '{}': gt-info needs depth images; scene {}'s eval sensor '{}' "
+                      "has none",
+                      params.name, s, params.Layout(s).sensor));
     Scene sc{s, LoadSceneCamera(paths.SceneCamera(s)), LoadSceneGt(paths.SceneGt(s))};
     for (const auto& [im, gts] : sc.gt) {
       if (!sc.camera.count(im))
         throw InputError(paths.SceneCamera(s).string(), 0, std::to_string(im),
                          "image of scene_gt.json has no camera entry");
+      if (sc.camera.at(im).HasCamModel())  // calc_gt_info.py renders with cam_K
+        throw InputError(paths.SceneCamera(s).string(), 0, std::to_string(im) + ".cam_model",
+                         "gt-info needs a pinhole cam_K; this image has a cam_model");
       for (const GtInstance& g : gts) obj_ids.insert(g.obj_id);
     }
     loaded.push_back(std::move(sc));
@@ -96,11 +104,13 @@ std::filesystem::path RunGtInfo(const GtInfoRunOptions& c) {
     std::vector<int> ims;
     for (const auto& [im, g] : sc.gt) ims.push_back(im);
     std::vector<std::vector<GtInstanceInfo>> infos(ims.size());
+    const SensorLayout layout = params.Layout(sc.id);
+    const std::string& sfx = layout.annotation_suffix;  // "" for BOP-Classic
     tbb::parallel_for(size_t(0), ims.size(), [&](size_t i) {
       const int im = ims[i];
       const CameraInfo& cam = sc.camera.at(im);
       const DepthImage depth = LoadDepthImage(paths.Depth(sc.id, im), cam.depth_scale,
-                                              params.im_width, params.im_height);
+                                              layout.im_width, layout.im_height);
       infos[i] = CalcImageGtInfo(renderer, sc.gt.at(im), cam.K, depth, opt);
       progress.Add();
     });
@@ -110,17 +120,18 @@ std::filesystem::path RunGtInfo(const GtInfoRunOptions& c) {
         info[ims[i]].push_back(infos[i][g].info);
         if (opt.compute_masks) {
           const std::string name = fmt::format("{:06d}_{:06d}.png", ims[i], g);
-          SaveMaskPng(staged(sc.id) / "mask" / name, infos[i][g].mask);
-          SaveMaskPng(staged(sc.id) / "mask_visib" / name, infos[i][g].mask_visib);
+          SaveMaskPng(staged(sc.id) / ("mask" + sfx) / name, infos[i][g].mask);
+          SaveMaskPng(staged(sc.id) / ("mask_visib" + sfx) / name, infos[i][g].mask_visib);
           for (const char* kind : {"mask", "mask_visib"})
-            moves.emplace_back(staged(sc.id) / kind / name, scene_dir(sc.id) / kind / name);
+            moves.emplace_back(staged(sc.id) / (kind + sfx) / name,
+                               scene_dir(sc.id) / (kind + sfx) / name);
         }
       }
       if (infos[i].empty()) info[ims[i]] = {};
     }
-    WriteFileAtomic(staged(sc.id) / "scene_gt_info.json", SceneGtInfoJsonText(info));
-    moves.emplace_back(staged(sc.id) / "scene_gt_info.json",
-                       scene_dir(sc.id) / "scene_gt_info.json");
+    const std::string info_name = "scene_gt_info" + sfx + ".json";
+    WriteFileAtomic(staged(sc.id) / info_name, SceneGtInfoJsonText(info));
+    moves.emplace_back(staged(sc.id) / info_name, scene_dir(sc.id) / info_name);
   }
   progress.Finish();
   for (const auto& [from, to] : moves) {

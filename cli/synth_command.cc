@@ -12,8 +12,26 @@
 #include "cli/command.h"
 #include "core/input_error.h"
 #include "synth/synth.h"
+#include "synth/synth_layouts.h"
 
 namespace bopeval {
+
+namespace {
+
+// `--layout`: a dataset in a BOP-H3 / BOP-Industrial layout and its predictions.
+std::string RunSynthLayout(const SynthCommandArgs& a, const SynthOptions& so) {
+  SynthPredictionOptions po;
+  po.seed = a.seed;
+  const SynthLayoutFiles f = WriteSynthLayoutDataset(a.out, a.layout, so, po);
+  return fmt::format(
+      "dataset      {} ({} layout, objects {}, scenes {}, {} images)\n"
+      "predictions  {} ({} rows)\n"
+      "evaluate:    bopeval eval --datasets-path {} --results {} --errors mssd,mspd\n",
+      f.dataset_dir.string(), a.layout, fmt::join(f.obj_ids, ","), fmt::join(f.scene_ids, ","),
+      f.num_images, f.csv.string(), f.num_rows, a.out, f.csv.string());
+}
+
+}  // namespace
 
 std::string RunSynth(const SynthCommandArgs& a) {
   namespace fs = std::filesystem;
@@ -32,6 +50,7 @@ std::string RunSynth(const SynthCommandArgs& a) {
   so.num_objects = a.objects;
   so.split = a.split;
   so.random_appearance = a.random_appearance;
+  if (!a.layout.empty()) return RunSynthLayout(a, so);
   auto t0 = Clock::now();
   const SynthDatasetInfo info = WriteSynthDataset(out, a.dataset, so);
   stage("dataset", t0);
@@ -106,6 +125,9 @@ class SynthCommand : public Command {
         ->capture_default_str();
     app_->add_flag("--random-appearance", args_.random_appearance,
                    "Training look: random light, background and object tint per image");
+    app_->add_option("--layout", args_.layout,
+                     "A dataset in a multi-sensor layout with bop_toolkit's ids: hot3d, ipd, "
+                     "xyzibd, itoddmv (DIR/<layout>/, DIR/results/synth_<layout>-test.csv)");
     AddThreadsAndQuiet("No progress lines on stderr");
   }
 

@@ -3,6 +3,7 @@
 //
 //   bopeval synth --out DIR [--dataset NAME] [--seed N] [--scenes N] [--images N]
 //                 [--objects N] [--split NAME] [--random-appearance] [--threads N] [--quiet]
+//   bopeval synth --out DIR --layout hot3d|ipd|xyzibd|itoddmv [--seed N] [--scenes N] [--images N]
 //
 // writes DIR/NAME/ (the dataset; DIR is the --datasets-path of `bopeval eval`),
 // DIR/results/synth_NAME-SPLIT.csv (+ .labels.json) and DIR/detections/synth_NAME-SPLIT.json.
@@ -25,6 +26,8 @@ struct SynthCommandArgs {
   int objects = 6;
   std::string split = "test";
   bool random_appearance = false;
+  // hot3d, ipd, xyzibd, itoddmv: the dataset in that multi-sensor layout (synth/synth_layouts.h)
+  std::string layout;
   bool quiet = false;
 };
 

@@ -1,4 +1,6 @@
-// Paths of a BOP dataset split, as bop_toolkit's dataset_params builds them.
+// Paths of a BOP dataset split, as bop_toolkit's dataset_params builds them. Per-scene files
+// follow the scene's SensorLayout (DatasetParams::Layout): BOP-Classic scene_gt.json, rgb/,
+// or the eval sensor's scene_gt_{sensor}.json, {modality}_{sensor}/ (data_specs/multi_sensor.md).
 #pragma once
 
 #include <filesystem>
@@ -23,12 +25,14 @@ class BopPaths {
   }
   std::filesystem::path SplitDir() const { return DatasetDir() / params_.SplitFolder(); }
   std::filesystem::path SceneDir(int scene_id) const;
+  // scene_camera[_{sensor}].json etc.; throws std::invalid_argument for a scene id outside
+  // the dataset's sensor rules (HOT3D).
   std::filesystem::path SceneCamera(int scene_id) const {
-    return SceneDir(scene_id) / "scene_camera.json";
+    return SceneFile(scene_id, "scene_camera");
   }
-  std::filesystem::path SceneGt(int scene_id) const { return SceneDir(scene_id) / "scene_gt.json"; }
+  std::filesystem::path SceneGt(int scene_id) const { return SceneFile(scene_id, "scene_gt"); }
   std::filesystem::path SceneGtInfo(int scene_id) const {
-    return SceneDir(scene_id) / "scene_gt_info.json";
+    return SceneFile(scene_id, "scene_gt_info");
   }
   std::filesystem::path Depth(int scene_id, int im_id) const;
   std::filesystem::path Rgb(int scene_id, int im_id) const;
@@ -36,6 +40,8 @@ class BopPaths {
   std::filesystem::path MaskVisib(int scene_id, int im_id, int gt_id) const;
 
  private:
+  std::filesystem::path SceneFile(int scene_id, const char* stem) const;
+
   std::filesystem::path root_;
   DatasetParams params_;
 };

@@ -1,8 +1,10 @@
 #include "dataset/dataset_params.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <stdexcept>
@@ -31,11 +33,71 @@ std::vector<int> ScenesFromFolders(const std::filesystem::path& split_path) {
   return ids;
 }
 
+// A BOP-Industrial sensor: scene_camera_{sensor}.json, {modality}_{sensor}/, depth_{sensor}/.
+SensorLayout IndustrialLayout(const std::string& sensor, const std::string& modality, int w, int h,
+                              const std::string& ext) {
+  SensorLayout l;
+  l.sensor = sensor;
+  l.modality = modality;
+  l.annotation_suffix = "_" + sensor;
+  l.image_dir = modality + "_" + sensor;
+  l.depth_dir = "depth_" + sensor;
+  l.image_ext = l.depth_ext = ext;
+  l.im_width = w;
+  l.im_height = h;
+  return l;
+}
+
+// A HOT3D sensor (separate annotations per modality): scene_camera_{modality}.json,
+// {modality}/*.jpg, no depth.
+SensorLayout Hot3dLayout(const std::string& sensor, const std::string& modality, int w, int h) {
+  SensorLayout l;
+  l.sensor = sensor;
+  l.modality = modality;
+  l.annotation_suffix = "_" + modality;
+  l.image_dir = modality;
+  l.image_ext = ".jpg";
+  l.im_width = w;
+  l.im_height = h;
+  return l;
+}
+
+const std::vector<std::string> kBopIndustrialErrorTypes = {"ad", "add", "adi", "mssd", "mspd"};
+
 }  // namespace
 
 std::vector<std::string> KnownDatasetNames() {
-  return {"lm",    "lmo", "tless", "tudl", "tyol", "ruapc",  "icmi",   "icbin",
-          "itodd", "hb",  "hbs",   "ycbv", "hope", "hopev2", "handal", "synth"};
+  return {"lm",     "lmo",   "tless", "tudl",   "tyol",    "ruapc", "icmi",
+          "icbin",  "itodd", "hb",    "hbs",    "ycbv",    "hope",  "hopev2",
+          "handal", "hot3d", "ipd",   "xyzibd", "itoddmv", "synth"};
+}
+
+SensorLayout DatasetParams::Layout(int scene_id) const {
+  if (sensors.empty()) {
+    SensorLayout l;
+    l.image_dir = name == "itodd" ? "gray" : "rgb";
+    l.depth_dir = "depth";
+    l.image_ext = rgb_ext;
+    l.depth_ext = depth_ext;
+    l.im_width = im_width;
+    l.im_height = im_height;
+    return l;
+  }
+  for (const SceneSensorRule& r : sensors)
+    if (scene_id >= r.first_scene && scene_id <= r.last_scene) return r.layout;
+  throw std::invalid_argument(
+      fmt::format("scene_id {} not part of {} valid scenes", scene_id, name));
+}
+
+void DatasetParams::CheckErrorType(const std::string& error_type) const {
+  if (supported_error_types.empty() ||
+      std::find(supported_error_types.begin(), supported_error_types.end(), error_type) !=
+          supported_error_types.end())
+    return;
+  throw std::invalid_argument(
+      fmt::format("dataset '{}': error type '{}' is not supported (bop_toolkit's table lists {} "
+                  "for it)",
+                  name, error_type, fmt::join(supported_error_types, ", ")));
 }
 
 DatasetParams GetDatasetParams(const std::string& dataset, const std::string& split,
@@ -153,6 +215,58 @@ DatasetParams GetDatasetParams(const std::string& dataset, const std::string& sp
     p.im_width = 1920;
     p.im_height = 1440;
     p.rgb_ext = ".jpg";
+  } else if (dataset == "hot3d") {
+    // BOP-H3: Quest3 scenes (train 0-1287, test 1288-1848) are evaluated on gray1, Aria
+    // scenes (train 1849-3364, test 3365-3831) on rgb; cameras are `cam_model` descriptions.
+    p.scene_ids = test ? Range(1288, 1848) : Range(0, 1287);
+    if (test) {
+      for (int i = 3365; i <= 3831; ++i) p.scene_ids.push_back(i);
+    } else {
+      for (int i = 1849; i <= 3364; ++i) p.scene_ids.push_back(i);
+    }
+    p.obj_ids = Range(1, 33);
+    p.symmetric_obj_ids = {1, 2, 3, 5, 22, 24, 25, 29, 30, 32};
+    p.sensors = {{0, 1848, Hot3dLayout("quest3", "gray1", 1280, 1024)},
+                 {1849, 3831, Hot3dLayout("aria", "rgb", 1408, 1408)}};
+    p.supported_error_types = kBopIndustrialErrorTypes;
+  } else if (dataset == "ipd") {
+    p.scene_ids = split == "train" ? Range(0, 9) : Range(0, 14);
+    p.obj_ids = {0, 1, 4, 8, 10, 11, 14, 18, 19, 20};
+    p.symmetric_obj_ids = {8, 14, 18, 19, 20};
+    p.sensors = {{std::numeric_limits<int>::min(), std::numeric_limits<int>::max(),
+                  IndustrialLayout("photoneo", "rgb", 2064, 1544, ".png")}};
+    p.supported_error_types = kBopIndustrialErrorTypes;
+  } else if (dataset == "xyzibd") {
+    const std::vector<int> val = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70};
+    const std::vector<int> missing_pbr = {6, 7, 8, 18, 19, 20};
+    if (split == "val") {
+      p.scene_ids = val;
+    } else if (split == "train") {
+      for (int i = 0; i <= 50; ++i)
+        if (std::find(missing_pbr.begin(), missing_pbr.end(), i) == missing_pbr.end())
+          p.scene_ids.push_back(i);
+    } else {
+      for (int i = 1; i < 75; ++i)
+        if (std::find(val.begin(), val.end(), i) == val.end()) p.scene_ids.push_back(i);
+    }
+    p.obj_ids = {1, 2, 4, 5, 6, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17};
+    p.symmetric_obj_ids = {1, 2, 5, 8, 9, 11, 12, 16, 17};
+    p.im_width = 1440;  // the "" (PBR, BOP-Classic layout) entry
+    p.im_height = 1080;
+    if (p.split_type != "pbr")
+      p.sensors = {{std::numeric_limits<int>::min(), std::numeric_limits<int>::max(),
+                    IndustrialLayout("xyz", "gray", 1440, 1080, ".png")}};
+    p.supported_error_types = kBopIndustrialErrorTypes;
+  } else if (dataset == "itoddmv") {
+    p.scene_ids = split == "train" ? Range(0, 49) : std::vector<int>{1};
+    p.obj_ids = Range(1, 28);
+    p.symmetric_obj_ids = {2, 3, 4, 5, 7, 8, 9, 11, 12, 14, 17, 18, 19, 23, 24, 25, 27, 28};
+    p.im_width = 1280;  // the "" (PBR, BOP-Classic layout) entry
+    p.im_height = 960;
+    if (p.split_type != "pbr")
+      p.sensors = {{std::numeric_limits<int>::min(), std::numeric_limits<int>::max(),
+                    IndustrialLayout("3dlong", "gray", 1280, 960, ".tif")}};
+    p.supported_error_types = kBopIndustrialErrorTypes;
   } else if (dataset == "synth") {
     // `bopeval synth` datasets: 640x480, VSD delta 15 mm; object and scene ids, and the
     // symmetric objects for `ad`, come from the files (any --objects / --scenes works).
@@ -168,11 +282,19 @@ DatasetParams GetDatasetParams(const std::string& dataset, const std::string& sp
     }
   }
   if (p.split_type == "pbr") {
-    p.scene_ids = Range(0, 49);
+    if (dataset != "xyzibd") p.scene_ids = Range(0, 49);
     p.rgb_ext = ".jpg";
+  }
+  if (!p.sensors.empty()) {  // the eval sensor's size (of the first rule: HOT3D's Quest3)
+    p.im_width = p.sensors.front().layout.im_width;
+    p.im_height = p.sensors.front().layout.im_height;
   }
   if (ov.im_width) p.im_width = *ov.im_width;
   if (ov.im_height) p.im_height = *ov.im_height;
+  for (SceneSensorRule& r : p.sensors) {  // an override applies to every sensor
+    if (ov.im_width) r.layout.im_width = *ov.im_width;
+    if (ov.im_height) r.layout.im_height = *ov.im_height;
+  }
   if (ov.vsd_delta) p.vsd_delta = *ov.vsd_delta;
   if (ov.symmetric_obj_ids) p.symmetric_obj_ids = *ov.symmetric_obj_ids;
   if (ov.obj_ids) p.obj_ids = *ov.obj_ids;

@@ -9,6 +9,28 @@
 
 namespace bopeval {
 
+// Where one scene's files are for the sensor and modality that the evaluation uses
+// (bop_toolkit's scene_tpaths_keys with eval_sensor / eval_modality). BOP-Classic: sensor
+// empty, scene_camera.json, scene_gt.json, ..., rgb/ (gray/ for ITODD), depth/. BOP-Industrial
+// (ipd, xyzibd, itoddmv): scene_camera_{sensor}.json, ..., mask_visib_{sensor}/,
+// {modality}_{sensor}/, depth_{sensor}/. HOT3D: the modality names the annotation files
+// (scene_camera_{modality}.json, mask_visib_{modality}/) and the image folder ({modality}/).
+struct SensorLayout {
+  std::string sensor;             // "" for BOP-Classic
+  std::string modality;           // "rgb", "gray", "gray1", ... ("" for BOP-Classic)
+  std::string annotation_suffix;  // "", "_photoneo", "_rgb": scene_gt{suffix}.json, mask{suffix}/
+  std::string image_dir;          // "rgb", "gray", "rgb_photoneo", "gray1"
+  std::string depth_dir;          // "depth", "depth_photoneo"; "" when the sensor has no depth
+  std::string image_ext = ".png", depth_ext = ".png";
+  int im_width = 640, im_height = 480;  // MSPD normalisation (640 / width), renderer
+};
+
+// The eval sensor of a range of scene ids (HOT3D: Quest3 or Aria by scene id).
+struct SceneSensorRule {
+  int first_scene = 0, last_scene = 0;  // inclusive
+  SensorLayout layout;
+};
+
 struct DatasetParams {
   std::string name;        // as in the result file name ("hbs", "tless", ...)
   std::string folder;      // dataset folder under datasets_path ("hb" for "hbs")
@@ -23,9 +45,24 @@ struct DatasetParams {
   std::string depth_ext = ".png";
   std::string rgb_ext = ".png";
   bool known = true;  // false when built from overrides only
+  // Multi-sensor datasets (BOP-H3, BOP-Industrial): the eval sensor per scene id range. Empty:
+  // BOP-Classic, one layout for every scene from the fields above.
+  std::vector<SceneSensorRule> sensors;
+  // bop_toolkit's supported_error_types; empty: every error type.
+  std::vector<std::string> supported_error_types;
 
   std::string SplitFolder() const { return split_type.empty() ? split : split + "_" + split_type; }
+  // MSPD's normalisation 640 / W with the dataset's nominal width (BOP-Classic), or with the
+  // width of the scene's eval sensor.
   double MspdFactor() const { return 640.0 / im_width; }
+  double MspdFactor(int scene_id) const { return 640.0 / Layout(scene_id).im_width; }
+  // The files of a scene. Throws std::invalid_argument for a scene id outside every rule of a
+  // multi-sensor dataset (HOT3D: "scene_id N not part of hot3d valid scenes").
+  SensorLayout Layout(int scene_id) const;
+  bool MultiSensor() const { return !sensors.empty(); }
+  // Throws std::invalid_argument "dataset 'hot3d': error type 'vsd' is not supported ..." when
+  // bop_toolkit's table does not list the error type for the dataset.
+  void CheckErrorType(const std::string& error_type) const;
 };
 
 // Values that replace (or, for unknown datasets, supply) table entries.

@@ -42,6 +42,57 @@ Eigen::Matrix3d ReadMat3(const Json& j, const std::string& file, const std::stri
   return m;
 }
 
+// A BOP-H3 `cam_model` entry: image_width, image_height, projection_model_type,
+// projection_params, as bop_toolkit's pose_error_htt.create_camera_model reads them.
+CameraModel ReadCamModel(const Json& j, const std::string& file, const std::string& ctx) {
+  if (!j.is_object()) throw InputError(file, 0, ctx, "expected an object");
+  CameraModel m;
+  m.width = JsonInt(JsonMember(j, "image_width", file, ctx), file, ctx + ".image_width");
+  m.height = JsonInt(JsonMember(j, "image_height", file, ctx), file, ctx + ".image_height");
+  if (m.width <= 0 || m.height <= 0)
+    throw InputError(file, 0, ctx, "image_width and image_height must be positive");
+  const Json& type = JsonMember(j, "projection_model_type", file, ctx);
+  if (!type.is_string())
+    throw InputError(file, 0, ctx + ".projection_model_type", "expected a string");
+  m.name = type.get<std::string>();
+  if (!CameraModelTypeFromName(m.name, &m.type))
+    throw InputError(file, 0, ctx + ".projection_model_type",
+                     fmt::format("unsupported camera model '{}' (supported: PinholePlane, "
+                                 "CameraModelType.FISHEYE624, OculusVisionFishEye624)",
+                                 m.name));
+  const Json& pj = JsonMember(j, "projection_params", file, ctx);
+  const std::string pf = ctx + ".projection_params";
+  if (!pj.is_array()) throw InputError(file, 0, pf, "expected a list of numbers");
+  std::vector<double> p;
+  for (const Json& v : pj) {
+    p.push_back(JsonNumber(v, file, pf));
+    if (!std::isfinite(p.back())) throw InputError(file, 0, pf, "non-finite value");
+  }
+  size_t first_coeff = 4;
+  if (m.type == CameraModelType::kPinholePlane) {
+    if (p.size() != 4)
+      throw InputError(
+          file, 0, pf,
+          fmt::format("PinholePlane takes 4 numbers (fx, fy, cx, cy), not {}", p.size()));
+    m.fx = p[0], m.fy = p[1], m.cx = p[2], m.cy = p[3];
+  } else if (p.size() == 15 && m.name == "CameraModelType.FISHEYE624") {
+    // Aria: f, cx, cy, 12 coefficients (hand_tracking_toolkit's "Aria data hack")
+    m.fx = m.fy = p[0], m.cx = p[1], m.cy = p[2];
+    first_coeff = 3;
+  } else if (p.size() == 16) {  // fx, fy, cx, cy, 12 coefficients
+    m.fx = p[0], m.fy = p[1], m.cx = p[2], m.cy = p[3];
+  } else {
+    throw InputError(file, 0, pf,
+                     fmt::format("{} takes 16 numbers (fx, fy, cx, cy, k1-k6, p1, p2, s1-s4; "
+                                 "CameraModelType.FISHEYE624 also 15: f, cx, cy, ...), not {}",
+                                 m.name, p.size()));
+  }
+  if (!(m.fx > 0 && m.fy > 0)) throw InputError(file, 0, pf, "focal lengths must be positive");
+  for (size_t i = first_coeff; m.type == CameraModelType::kFisheye624 && i < p.size(); ++i)
+    m.coeffs[i - first_coeff] = p[i];
+  return m;
+}
+
 }  // namespace
 
 SceneCamera LoadSceneCamera(const std::filesystem::path& path) {
@@ -55,17 +106,23 @@ SceneCamera LoadSceneCamera(const std::filesystem::path& path) {
     CameraInfo cam;
     if (it->contains("cam_K") && it->contains("cam_model"))
       throw InputError(file, 0, ctx, "both cam_K and cam_model are present");
-    cam.K = ReadMat3(JsonMember(*it, "cam_K", file, ctx), file, ctx + ".cam_K");
-    // A pinhole K: positive focal lengths, last row 0 0 1 (an all-zero K used to be scored).
-    if (!(cam.K(0, 0) > 0 && cam.K(1, 1) > 0) || cam.K(2, 0) != 0 || cam.K(2, 1) != 0 ||
-        cam.K(2, 2) != 1) {
-      std::vector<double> k;  // row-major, as in the file
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) k.push_back(cam.K(r, c));
-      throw InputError(file, 0, ctx + ".cam_K",
-                       fmt::format("not a camera matrix [fx, s, cx, 0, fy, cy, 0, 0, 1] with "
-                                   "fx, fy > 0: [{}]",
-                                   fmt::join(k, ", ")));
+    if (it->contains("cam_model")) {
+      cam.model = ReadCamModel((*it)["cam_model"], file, ctx + ".cam_model");
+      if (cam.model.type == CameraModelType::kPinholePlane) cam.model.PinholeMatrix(&cam.K);
+    } else {
+      cam.K = ReadMat3(JsonMember(*it, "cam_K", file, ctx), file, ctx + ".cam_K");
+      // A pinhole K: positive focal lengths, last row 0 0 1 (an all-zero K used to be scored).
+      if (!(cam.K(0, 0) > 0 && cam.K(1, 1) > 0) || cam.K(2, 0) != 0 || cam.K(2, 1) != 0 ||
+          cam.K(2, 2) != 1) {
+        std::vector<double> k;  // row-major, as in the file
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) k.push_back(cam.K(r, c));
+        throw InputError(file, 0, ctx + ".cam_K",
+                         fmt::format("not a camera matrix [fx, s, cx, 0, fy, cy, 0, 0, 1] with "
+                                     "fx, fy > 0: [{}]",
+                                     fmt::join(k, ", ")));
+      }
+      cam.model = CameraModel::FromK(cam.K);
     }
     if (it->contains("depth_scale")) {
       cam.depth_scale = JsonNumber((*it)["depth_scale"], file, ctx + ".depth_scale");

@@ -8,13 +8,20 @@
 #include <map>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/pose.h"
 
 namespace bopeval {
 
 struct CameraInfo {
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // full cam_K, skew included
-  double depth_scale = 1.0;                         // raw depth * depth_scale = mm
+  // Full cam_K, skew included; for a `cam_model` entry its pinhole matrix
+  // [fx 0 cx; 0 fy cy; 0 0 1] (PinholePlane) or identity (fisheye: use `model`).
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  double depth_scale = 1.0;  // raw depth * depth_scale = mm
+  // The projection: CameraModel::FromK(K) for cam_K, else the `cam_model` description
+  // (BOP-H3, core/camera.h). HasCamModel(): the entry had `cam_model`, not `cam_K`.
+  CameraModel model;
+  bool HasCamModel() const { return !model.IsPinholeK(); }
 };
 
 struct GtInstance {

@@ -26,6 +26,10 @@ bool NeedsMeshes(const std::vector<ErrorType>& types) { return !types.empty(); }
 
 DatasetData LoadForResults(const ResultFileName& name, const EvalOptions& opt, bool meshes) {
   opt.Check();
+  // An error type the dataset does not support fails before anything is read.
+  const DatasetParams params =
+      GetDatasetParams(name.dataset, name.split, name.split_type, opt.input.overrides);
+  for (ErrorType t : opt.errors) params.CheckErrorType(ErrorTypeName(t));
   DatasetOptions input = opt.input;
   input.load_meshes = meshes;
   return LoadDatasetData(name.dataset, name.split, name.split_type, input);

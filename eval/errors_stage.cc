@@ -49,6 +49,7 @@ std::vector<ErrorJob> ListErrorJobs(const DatasetData& data, const ResultsData& 
 
 ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, ErrorType type,
                        const ErrorsOptions& opt) {
+  data.params.CheckErrorType(ErrorTypeName(type));
   ErrorSet set;
   set.type = type;
   set.n_top = opt.n_top;
@@ -71,6 +72,13 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
   }
   const std::vector<Job> jobs = ListErrorJobs(data, results, opt.n_top);
   const BopPaths paths = data.paths();
+  if (type == ErrorType::kVsd) {  // bop_toolkit asserts a K for VSD
+    for (const Job& j : jobs)
+      if (data.scenes.at(j.scene_id).camera.at(j.im_id).HasCamModel())
+        throw InputError(paths.SceneCamera(j.scene_id).string(), 0,
+                         fmt::format("{}.cam_model", j.im_id),
+                         "VSD needs a pinhole cam_K; this image has a cam_model");
+  }
 
   // ADI: one k-d tree per object, in model coordinates.
   std::map<int, std::unique_ptr<ModelNnIndex>> nn_index;
@@ -122,7 +130,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
                                   data.symmetries.at(j.obj_id))};
           break;
         case ErrorType::kMspd:
-          ge.values = {Mspd(cam_from_model_est, cam_from_model_gt, cam.K, pts(),
+          ge.values = {Mspd(cam_from_model_est, cam_from_model_gt, cam.model, pts(),
                             data.symmetries.at(j.obj_id))};
           break;
         case ErrorType::kAd:
@@ -149,7 +157,7 @@ ErrorSet ComputeErrors(const DatasetData& data, const ResultsData& results, Erro
           ge.values = {Te(cam_from_model_est, cam_from_model_gt)};
           break;
         case ErrorType::kProj:
-          ge.values = {Proj(cam_from_model_est, cam_from_model_gt, cam.K, pts())};
+          ge.values = {Proj(cam_from_model_est, cam_from_model_gt, cam.model, pts())};
           break;
       }
       r.errors.push_back(std::move(ge));

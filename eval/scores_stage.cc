@@ -69,8 +69,8 @@ double NormalizedError(ErrorType type, double value, int obj_id,
 ErrorSet NormalizedErrors(const ErrorSet& set, const DatasetData& data) {
   ErrorSet out = set;
   if (NormalizationOf(set.type) == Normalization::kNone) return out;
-  const double factor = data.params.MspdFactor();
   for (auto& [scene_id, recs] : out.scenes) {
+    const double factor = data.params.MspdFactor(scene_id);  // the scene's eval sensor
     const std::string file = fmt::format("errors_{:06d}.json", scene_id);
     for (ErrorRecord& r : recs)
       for (GtError& g : r.errors)

@@ -124,10 +124,54 @@ double Te(const Pose& cam_from_model_est, const Pose& cam_from_model_gt) {
   return (cam_from_model_gt.t - cam_from_model_est.t).norm();
 }
 
+double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+            const CameraModel& camera, const Points3& pts,
+            const std::vector<Pose>& model_from_model_syms) {
+  if (camera.IsPinholeK())
+    return Mspd(cam_from_model_est, cam_from_model_gt, camera.K, pts, model_from_model_syms);
+  const auto proj_est = ProjectPoints(camera, cam_from_model_est, pts);
+  // As the K overload: min over symmetries of the max distance, NaN as numpy / min() do.
+  double best_sq = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < model_from_model_syms.size(); ++k) {
+    const Pose cam_from_model_sym = ApplySymmetry(cam_from_model_gt, model_from_model_syms[k]);
+    double max_sq = 0.0;
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+      const Eigen::Vector2d w =
+          camera.EyeToWindow(cam_from_model_sym.R * pts.col(i) + cam_from_model_sym.t);
+      const double du = proj_est(0, i) - w[0];
+      const double dv = proj_est(1, i) - w[1];
+      const double sq = du * du + dv * dv;
+      if (std::isnan(sq)) {
+        max_sq = sq;
+        break;
+      }
+      max_sq = std::max(max_sq, sq);
+      if (max_sq > best_sq) break;
+    }
+    if (k == 0) {
+      if (std::isnan(max_sq)) return max_sq;
+      best_sq = max_sq;
+    } else if (max_sq < best_sq) {
+      best_sq = max_sq;
+    }
+  }
+  return std::sqrt(best_sq);
+}
+
 double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
             const Points3& pts) {
   const auto pe = ProjectPoints(K, cam_from_model_est, pts);
   const auto pg = ProjectPoints(K, cam_from_model_gt, pts);
+  std::vector<double> d(pts.cols());
+  for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
+  return NumpyMean(d);
+}
+
+double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+            const CameraModel& camera, const Points3& pts) {
+  if (camera.IsPinholeK()) return Proj(cam_from_model_est, cam_from_model_gt, camera.K, pts);
+  const auto pe = ProjectPoints(camera, cam_from_model_est, pts);
+  const auto pg = ProjectPoints(camera, cam_from_model_gt, pts);
   std::vector<double> d(pts.cols());
   for (Eigen::Index i = 0; i < pts.cols(); ++i) d[i] = (pe.col(i) - pg.col(i)).norm();
   return NumpyMean(d);

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "metrics/nn_index.h"
 #include "symmetry/symmetry.h"
@@ -20,6 +21,12 @@ double Mssd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const
 // no clipping of points behind the camera.
 double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
             const Points3& pts, const std::vector<Pose>& model_from_model_syms);
+
+// MSPD through a camera model: for cam_K exactly the K overload above; for a BOP-H3
+// `cam_model` bop_toolkit's pose_error_htt.mspd (hand_tracking_toolkit's eye_to_window).
+double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+            const CameraModel& camera, const Points3& pts,
+            const std::vector<Pose>& model_from_model_syms);
 
 // Average Distance of model points (ADD), mm.
 double Add(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts);
@@ -43,6 +50,11 @@ double Te(const Pose& cam_from_model_est, const Pose& cam_from_model_gt);
 // Mean 2D distance of the projected vertices, px.
 double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
             const Points3& pts);
+
+// Proj through a camera model: for cam_K exactly the K overload above; for a `cam_model`
+// the mean distance of the eye_to_window projections (bop_toolkit refuses proj there).
+double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
+            const CameraModel& camera, const Points3& pts);
 
 // bop_toolkit's precheck for mssd/ad/add/adi: ||t_e - t_g|| >= diameter gives
 // +inf without computing the error.

@@ -157,7 +157,7 @@ std::vector<fs::path> FilesWithPrefix(const fs::path& dir, const std::string& pr
 struct NormalizationData {
   bool available = false;
   std::map<int, ModelInfo> models_info;
-  double mspd_factor = 1.0;
+  DatasetParams params;  // MSPD's 640 / W per scene (the scene's eval sensor)
 };
 
 NormalizationData LoadNormalization(const EvalRun& run, const LoadRunOptions& opt) {
@@ -172,7 +172,7 @@ NormalizationData LoadNormalization(const EvalRun& run, const LoadRunOptions& op
   }
   const BopPaths paths(*opt.datasets_path, params);
   n.models_info = LoadModelsInfo(paths.ModelsInfo());
-  n.mspd_factor = params.MspdFactor();
+  n.params = params;
   n.available = true;
   return n;
 }
@@ -194,7 +194,8 @@ void LoadErrors(const NormalizationData& norm, ErrorTypeRun* t) {
       for (const GtError& g : r.errors)
         if (!g.values.empty()) e = std::min(e, g.values.front());
       if (norm.available)  // as the scores stage normalises
-        e = NormalizedError(t->type, e, r.obj_id, norm.models_info, norm.mspd_factor, f.string());
+        e = NormalizedError(t->type, e, r.obj_id, norm.models_info,
+                            norm.params.MspdFactor(r.scene_id), f.string());
       t->min_errors.push_back(e);
     }
   }

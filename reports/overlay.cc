@@ -201,7 +201,7 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
         double e = std::numeric_limits<double>::infinity();
         for (const GtError& g : r.errors)
           if (!g.values.empty()) e = std::min(e, g.values.front());
-        e = NormalizedError(t.type, e, r.obj_id, data.models_info, data.params.MspdFactor(),
+        e = NormalizedError(t.type, e, r.obj_id, data.models_info, data.params.MspdFactor(scene),
                             f.string());  // as the scores stage normalises
         const EstKey key{r.im_id, r.obj_id, r.est_id};
         errors[scene][key][t.type] = e;
