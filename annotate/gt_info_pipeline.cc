@@ -109,8 +109,12 @@ std::filesystem::path RunGtInfo(const GtInfoRunOptions& c) {
     tbb::parallel_for(size_t(0), ims.size(), [&](size_t i) {
       const int im = ims[i];
       const CameraInfo& cam = sc.camera.at(im);
-      const DepthImage depth = LoadDepthImage(paths.Depth(sc.id, im), cam.depth_scale,
-                                              layout.im_width, layout.im_height);
+      // As calc_gt_info.py: a missing .tif depth image is looked for as .png.
+      std::filesystem::path depth_path = paths.Depth(sc.id, im);
+      if (depth_path.extension() == ".tif" && !std::filesystem::exists(depth_path))
+        depth_path.replace_extension(".png");
+      const DepthImage depth =
+          LoadDepthImage(depth_path, cam.depth_scale, layout.im_width, layout.im_height);
       infos[i] = CalcImageGtInfo(renderer, sc.gt.at(im), cam.K, depth, opt);
       progress.Add();
     });

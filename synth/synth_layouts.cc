@@ -82,6 +82,7 @@ SynthLayoutFiles WriteSynthLayoutDataset(const fs::path& out, const std::string&
   opt.num_objects = static_cast<int>(table.obj_ids.size());
   opt.split = "test";
   opt.write_rgb = false;
+  opt.write_masks = false;  // not read by the evaluation (gt-info writes them)
 
   const fs::path dataset_dir = out / layout;
   if (fs::exists(dataset_dir) && !fs::exists(dataset_dir / "bopeval_synth.json") &&
