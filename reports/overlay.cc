@@ -238,7 +238,12 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
 
     const SceneData& sd = data.scenes.at(s.scene_id);
     const CameraInfo& cam = sd.camera.at(s.im_id);
-    const PinholeCamera camera = PinholeCamera::FromK(cam.K, image.width, image.height);
+    Eigen::Matrix3d K;
+    if (!cam.model.PinholeMatrix(&K))  // overlays are drawn with a pinhole renderer
+      throw InputError(paths.SceneCamera(s.scene_id).string(), 0,
+                       fmt::format("{}.cam_model", s.im_id),
+                       "overlays need a pinhole camera; this image has a fisheye cam_model");
+    const PinholeCamera camera = PinholeCamera::FromK(K, image.width, image.height);
 
     std::set<int> target_objs;
     for (const SceneTargets& st : data.targets)

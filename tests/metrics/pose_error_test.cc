@@ -90,5 +90,50 @@ TEST(PoseError, AdiWithModelIndexEqualsPerCallTree) {
   EXPECT_EQ(Adi({R_bad, t_g}, {R_g, t_g}, pts, index), Adi({R_bad, t_g}, {R_g, t_g}, pts));
 }
 
+// MSPD / proj through a camera model: cam_K is the K overload to the bit; a PinholePlane
+// cam_model with the same fx, fy, cx, cy agrees with it to 1e-9 px (x/z*f + c instead of
+// (f x + c z)/z); a fisheye differs from the pinhole and is symmetric in est / GT.
+TEST(CameraModelErrors, MspdAndProjThroughTheCamera) {
+  Points3 pts(3, 5);
+  pts << 10, -20, 30, 0, 5, 4, 8, -16, 2, 25, -7, 3, 9, 1, -30;
+  Eigen::Matrix3d K;
+  K << 600.5, 0, 320.25, 0, 601.5, 240.75, 0, 0, 1;
+  const Pose gt{Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(),
+                {15, -10, 700}};
+  const Pose est{
+      Eigen::AngleAxisd(0.32, Eigen::Vector3d(1, 2, 2.9).normalized()).toRotationMatrix(),
+      {17, -8, 690}};
+  const std::vector<Pose> syms = {
+      Pose{},
+      Pose{Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {0, 0, 0}}};
+  const CameraModel k = CameraModel::FromK(K);
+  EXPECT_EQ(Mspd(est, gt, k, pts, syms), Mspd(est, gt, K, pts, syms));
+  EXPECT_EQ(Proj(est, gt, k, pts), Proj(est, gt, K, pts));
+  CameraModel plane;
+  plane.type = CameraModelType::kPinholePlane;
+  plane.fx = 600.5, plane.fy = 601.5, plane.cx = 320.25, plane.cy = 240.75;
+  EXPECT_NEAR(Mspd(est, gt, plane, pts, syms), Mspd(est, gt, K, pts, syms), 1e-9);
+  EXPECT_NEAR(Proj(est, gt, plane, pts), Proj(est, gt, K, pts), 1e-9);
+  CameraModel fish = plane;
+  fish.type = CameraModelType::kFisheye624;
+  fish.coeffs = {0.4, -0.49, 0.09, 1.18, -1.68, 0.67, 4e-4, -1e-4, -4e-4, 1e-4, 2e-4, -1e-4};
+  const double m = Mspd(est, gt, fish, pts, syms);
+  EXPECT_GT(std::abs(m - Mspd(est, gt, K, pts, syms)), 1e-3);
+  EXPECT_EQ(Mspd(gt, gt, fish, pts, syms), 0.0);
+  // The value from the definition: min over symmetries of the max pixel distance.
+  double best = 1e300;
+  for (const Pose& s : syms) {
+    double mx = 0;
+    for (int i = 0; i < pts.cols(); ++i) {
+      const Pose g = gt * s;
+      mx = std::max(mx, (fish.EyeToWindow(est * Eigen::Vector3d(pts.col(i))) -
+                         fish.EyeToWindow(g * Eigen::Vector3d(pts.col(i))))
+                            .norm());
+    }
+    best = std::min(best, mx);
+  }
+  EXPECT_NEAR(m, best, 1e-12);
+}
+
 }  // namespace
 }  // namespace bopeval
