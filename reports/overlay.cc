@@ -201,7 +201,7 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
         double e = std::numeric_limits<double>::infinity();
         for (const GtError& g : r.errors)
           if (!g.values.empty()) e = std::min(e, g.values.front());
-        e = NormalizedError(t.type, e, r.obj_id, data.models_info, data.params.MspdFactor(),
+        e = NormalizedError(t.type, e, r.obj_id, data.models_info, data.params.MspdFactor(scene),
                             f.string());  // as the scores stage normalises
         const EstKey key{r.im_id, r.obj_id, r.est_id};
         errors[scene][key][t.type] = e;
@@ -238,7 +238,12 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
 
     const SceneData& sd = data.scenes.at(s.scene_id);
     const CameraInfo& cam = sd.camera.at(s.im_id);
-    const PinholeCamera camera = PinholeCamera::FromK(cam.K, image.width, image.height);
+    Eigen::Matrix3d K;
+    if (!cam.model.PinholeMatrix(&K))  // overlays are drawn with a pinhole renderer
+      throw InputError(paths.SceneCamera(s.scene_id).string(), 0,
+                       fmt::format("{}.cam_model", s.im_id),
+                       "overlays need a pinhole camera; this image has a fisheye cam_model");
+    const PinholeCamera camera = PinholeCamera::FromK(K, image.width, image.height);
 
     std::set<int> target_objs;
     for (const SceneTargets& st : data.targets)
