@@ -1,5 +1,5 @@
 # The subcommands as a library (cli/command.h), so that tests can drive them in-process.
-add_library(bopeval_cli ablate_command.cc command.cc eval_commands.cc gt_info_command.cc
+add_library(bopeval_cli ablate_command.cc coco_command.cc command.cc eval_commands.cc gt_info_command.cc
   merge_command.cc mrcnet_samples_command.cc paper_commands.cc report_commands.cc run_command.cc
   synth_command.cc)
 target_include_directories(bopeval_cli PUBLIC ${BOPEVAL_ROOT})

@@ -310,6 +310,7 @@ int BopevalMain(const std::vector<std::string>& args) {
   AddAblateCommand(&app, &commands);
   AddMrcNetSamplesCommand(&app, &commands);
   AddMergeCommand(&app, &commands);
+  AddCocoCommand(&app, &commands);
   struct Restore {  // the arguments of this call while it runs (merge nests a call)
     std::vector<std::string> saved = CurrentArgs();
     ~Restore() { CurrentArgs() = saved; }

@@ -87,6 +87,7 @@ void AddRunCommand(CLI::App* app, CommandList* commands);            // run
 void AddAblateCommand(CLI::App* app, CommandList* commands);         // ablate
 void AddMrcNetSamplesCommand(CLI::App* app, CommandList* commands);  // mrcnet-samples
 void AddMergeCommand(CLI::App* app, CommandList* commands);          // merge
+void AddCocoCommand(CLI::App* app, CommandList* commands);           // coco
 
 // A number for the console: at most 5 significant digits ("0.81215", "0.65"); files keep
 // full precision.

@@ -50,6 +50,13 @@ std::string RunSynth(const SynthCommandArgs& a) {
   const SynthDetectionFile det = WriteSynthDetections(out, a.dataset, out / "detections", dopt);
   stage("detections", t0);
 
+  SynthCocoOptions copt;
+  copt.seed = a.seed;
+  copt.split = so.split;
+  t0 = Clock::now();
+  const SynthCocoFile coco = WriteSynthCocoResults(out, a.dataset, out / "results", copt);
+  stage("coco results", t0);
+
   std::string kinds;
   for (const auto& [kind, n] : pred.kind_counts) kinds += fmt::format(" {} {},", kind, n);
   if (!kinds.empty()) kinds.pop_back();
@@ -64,6 +71,8 @@ std::string RunSynth(const SynthCommandArgs& a) {
   text += fmt::format("labels       {}\n", pred.labels.string());
   text += fmt::format("detections   {} ({} detections, {} false)\n", det.path.string(),
                       det.num_detections, det.num_false);
+  text += fmt::format("coco results {} ({} results, {} duplicates, {} false)\n", coco.path.string(),
+                      coco.num_results, coco.num_duplicates, coco.num_false);
   text += fmt::format(
       "evaluate:    bopeval eval --datasets-path {} --results {}{}\n", out.string(),
       pred.csv.string(),

@@ -1,6 +1,6 @@
 # BOP I/O and validation: models, scene files, targets, results CSV, detections, images, JSON.
 add_library(bopeval_dataset
-  bop_dataset.cc bop_writers.cc dataset_params.cc detections.cc image.cc json_io.cc model.cc
+  bop_dataset.cc bop_writers.cc coco.cc dataset_params.cc detections.cc image.cc json_io.cc model.cc
   results_csv.cc scene.cc targets.cc)
 target_include_directories(bopeval_dataset PUBLIC ${BOPEVAL_ROOT})
 # libspng (Debian's libspng-dev) decodes the depth PNGs.

@@ -181,4 +181,33 @@ SynthDetectionFile WriteSynthDetections(const std::filesystem::path& datasets_pa
                                         const std::filesystem::path& out_dir,
                                         const SynthDetectionOptions& options = {});
 
+struct SynthCocoOptions {
+  std::uint64_t seed = 1;
+  std::string method = "synth";  // the file is <method>_<dataset>-<split>_coco.json
+  std::string split = "test";
+  double miss_prob = 0.08;         // per visible instance (0.4 more below 10 % visibility)
+  int max_shift_px = 3;            // the mask is moved by up to this many pixels
+  double wrong_class_prob = 0.04;  // category_id of a random object
+  double duplicate_prob = 0.12;    // a second, lower-scored result of the same instance
+  double false_per_image = 0.5;    // probability of one rectangle where no object is
+};
+
+struct SynthCocoFile {
+  std::filesystem::path path;
+  int num_results = 0;
+  int num_duplicates = 0;
+  int num_false = 0;
+};
+
+// COCO results of BOP's 2D tasks (synth/synth_coco.cc; data_specs/coco_files.md) for the images
+// of test_targets_bop19.json: per GT instance with visible pixels (less a few misses) its
+// mask_visib moved by up to max_shift_px and grown or shrunk by a pixel, as compressed RLE, with
+// the box of that mask jittered (0.1 px grid), score on a 0.01 grid (ties), sometimes the wrong
+// category or a duplicate; a false rectangle in some images; one time per image. Readable by
+// `bopeval coco` and by bop_toolkit's eval_bop22_coco.py, for bbox and segm.
+SynthCocoFile WriteSynthCocoResults(const std::filesystem::path& datasets_path,
+                                    const std::string& dataset_name,
+                                    const std::filesystem::path& out_dir,
+                                    const SynthCocoOptions& options = {});
+
 }  // namespace bopeval
