@@ -1,5 +1,5 @@
 # The bopeval binary end to end.
-bopeval_add_test(cli_test SOURCES cli_test.cc LIBS bopeval_dataset fmt::fmt)
+bopeval_add_test(cli_test SOURCES cli_test.cc coco_command_test.cc LIBS bopeval_dataset fmt::fmt)
 add_dependencies(cli_test bopeval)
 
 # Sharded runs and `bopeval merge` through the binary.

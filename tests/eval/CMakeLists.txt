@@ -2,4 +2,5 @@
 find_package(ZLIB REQUIRED)
 bopeval_add_test(eval_test
   SOURCES golden_parity_test.cc scores_stage_test.cc bop24_test.cc paper_metrics_test.cc
+          coco_eval_test.cc
   LIBS bopeval_eval ZLIB::ZLIB fmt::fmt)
