@@ -11,6 +11,7 @@
 #include <map>
 
 #include "dataset/json_io.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
@@ -70,6 +71,17 @@ TEST(CocoEval, GtFromMasksEqualsCalcGtCoco) {
       EXPECT_EQ(a.iscrowd, b.iscrowd);
       EXPECT_EQ(a.segm.counts, b.segm.counts);
     }
+    // CocoGtJsonText writes what LoadCocoGt reads back.
+    const test_support::TempDir tmp("coco_gt");
+    WriteFileAtomic(tmp / "scene_gt_coco.json", CocoGtJsonText(gt, "synth"));
+    const CocoGt back = LoadCocoGt(tmp / "scene_gt_coco.json");
+    ASSERT_EQ(back.annotations.size(), gt.annotations.size());
+    for (size_t i = 0; i < gt.annotations.size(); ++i) {
+      EXPECT_EQ(back.annotations[i].bbox, gt.annotations[i].bbox);
+      EXPECT_EQ(back.annotations[i].ignore, gt.annotations[i].ignore);
+      EXPECT_EQ(back.annotations[i].segm.counts, gt.annotations[i].segm.counts);
+    }
+    EXPECT_EQ(back.categories.size(), 6u);
   }
 }
 
