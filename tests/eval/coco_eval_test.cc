@@ -22,6 +22,7 @@ const fs::path kCoco = fs::path(BOPEVAL_TEST_DATA) / "coco";
 struct Case {
   std::string folder, results;
   std::vector<int> obj_ids;
+  std::string reference = "reference";
 };
 
 void ExpectScores(const Case& c, CocoAnnType type) {
@@ -32,12 +33,12 @@ void ExpectScores(const Case& c, CocoAnnType type) {
   o.obj_ids = c.obj_ids;
   const Bop22CocoScores s = RunBop22Coco(o);
   const std::string file = s.ScoresFileName(type, false);
-  const Json ref = LoadJsonFile(kCoco / c.folder / "reference" / file);
+  const Json ref = LoadJsonFile(kCoco / c.folder / c.reference / file);
   for (size_t n = 0; n < s.stats.size(); ++n)
     EXPECT_NEAR(s.stats[n], ref[kCocoStatNames[n]].get<double>(), 1e-12) << kCocoStatNames[n];
   EXPECT_NEAR(s.average_time_per_image, ref["average_time_per_image"].get<double>(), 1e-12);
   // In fact the same bits: the file is bop_toolkit's byte for byte.
-  EXPECT_EQ(s.JsonText(), ReadFileText(kCoco / c.folder / "reference" / file));
+  EXPECT_EQ(s.JsonText(), ReadFileText(kCoco / c.folder / c.reference / file));
 }
 
 const Case kSynth{"synth_case", "synth_synth-test_coco.json", {}};
@@ -47,6 +48,17 @@ TEST(CocoEval, SynthSegmEqualsPycocotools) { ExpectScores(kSynth, CocoAnnType::k
 TEST(CocoEval, SynthBboxEqualsPycocotools) { ExpectScores(kSynth, CocoAnnType::kBbox); }
 TEST(CocoEval, CrowdIgnoreEmptySegmEqualsPycocotools) { ExpectScores(kCrowd, CocoAnnType::kSegm); }
 TEST(CocoEval, CrowdIgnoreEmptyBboxEqualsPycocotools) { ExpectScores(kCrowd, CocoAnnType::kBbox); }
+
+TEST(CocoEval, NoResultInTheTargetsGivesMinusOne) {
+  // Results only outside the targets: bop_toolkit's IndexError branch, every score -1.
+  ExpectScores({"crowd_case", "none_synth-test.json", {1, 2, 3, 4}, "reference/none"},
+               CocoAnnType::kBbox);
+}
+
+TEST(CocoEval, AResultWithoutTimeGivesTimeMinusOne) {
+  ExpectScores({"crowd_case", "notime_synth-test.json", {1, 2, 3, 4}, "reference/notime"},
+               CocoAnnType::kSegm);
+}
 
 TEST(CocoEval, GtFromMasksEqualsCalcGtCoco) {
   const fs::path scenes = kCoco / "synth_case/synth/test";
