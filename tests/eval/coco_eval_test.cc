@@ -25,14 +25,15 @@ struct Case {
   std::string reference = "reference";
 };
 
-void ExpectScores(const Case& c, CocoAnnType type) {
+void ExpectScores(const Case& c, CocoAnnType type, bool modal = false) {
   Bop22CocoOptions o;
   o.datasets_path = kCoco / c.folder;
   o.results = kCoco / c.folder / "results" / c.results;
   o.ann_type = type;
   o.obj_ids = c.obj_ids;
+  o.modal_bbox = modal;
   const Bop22CocoScores s = RunBop22Coco(o);
-  const std::string file = s.ScoresFileName(type, false);
+  const std::string file = s.ScoresFileName(type, modal);
   const Json ref = LoadJsonFile(kCoco / c.folder / c.reference / file);
   for (size_t n = 0; n < s.stats.size(); ++n)
     EXPECT_NEAR(s.stats[n], ref[kCocoStatNames[n]].get<double>(), 1e-12) << kCocoStatNames[n];
@@ -46,6 +47,10 @@ const Case kCrowd{"crowd_case", "hand_synth-test.json", {1, 2, 3, 4}};
 
 TEST(CocoEval, SynthSegmEqualsPycocotools) { ExpectScores(kSynth, CocoAnnType::kSegm); }
 TEST(CocoEval, SynthBboxEqualsPycocotools) { ExpectScores(kSynth, CocoAnnType::kBbox); }
+TEST(CocoEval, SynthModalBboxEqualsPycocotools) {
+  // bbox_type modal: the boxes of mask_visib (calc_gt_coco.py --bbox_type modal).
+  ExpectScores(kSynth, CocoAnnType::kBbox, true);
+}
 TEST(CocoEval, CrowdIgnoreEmptySegmEqualsPycocotools) { ExpectScores(kCrowd, CocoAnnType::kSegm); }
 TEST(CocoEval, CrowdIgnoreEmptyBboxEqualsPycocotools) { ExpectScores(kCrowd, CocoAnnType::kBbox); }
 
