@@ -1,16 +1,19 @@
-// `bopeval check RESULTS.csv... [--dataset NAME]`: every problem of a results file listed as
-// FILE:LINE: field 'F': what, without a dataset folder (dataset/results_check.h); the
-// dataset's object and scene ids come from bop_toolkit's table when its name is known.
+// `bopeval check RESULTS.csv|json... [--dataset NAME]`: every problem of a results file listed
+// as FILE:LINE: field 'F': what, without a dataset folder (dataset/results_check.h for the
+// pose CSVs, dataset/coco.h for BOP's COCO files); the dataset's object and scene ids come from
+// bop_toolkit's table when its name is known.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli/command.h"
+#include "dataset/coco.h"
 #include "dataset/dataset_params.h"
 #include "dataset/results_check.h"
 
@@ -23,7 +26,9 @@ class CheckCommand : public Command {
       : Command(parent, "check",
                 "List every problem of results files (format, ids, rotations, times, "
                 "duplicates); no dataset folder needed; exit 2 if any") {
-    app_->add_option("results", files_, "Results CSV(s): METHOD_DATASET-SPLIT.csv")
+    app_->add_option("results", files_,
+                     "Results files: METHOD_DATASET-SPLIT.csv (6D poses) or .json (BOP's COCO "
+                     "detections / segmentations)")
         ->required()
         ->check(CLI::ExistingFile);
     app_->add_option("--dataset", dataset_,
@@ -35,6 +40,11 @@ class CheckCommand : public Command {
     app_->add_option("--rotation-tolerance", csv_.rotation_tolerance,
                      "Max |R^T R - I| element accepted as a rotation")
         ->capture_default_str();
+    app_->add_option("--ann-type", ann_type_,
+                     "COCO files: bbox (a bbox in every element), segm (a segmentation in every "
+                     "element) or any")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"any", "bbox", "segm"}));
     app_->add_flag("--quiet,-q", quiet_, "Print the problems only (no OK lines or notes)");
   }
 
@@ -76,7 +86,7 @@ class CheckCommand : public Command {
                           dataset));
       }
       if (!obj_ids.empty()) o.obj_ids = obj_ids;
-      const ResultsCheckReport r = CheckResultsCsvFile(file, o);
+      const ResultsCheckReport r = IsJson(file) ? CheckCoco(file, o) : CheckResultsCsvFile(file, o);
       for (const InputError& e : r.problems) std::printf("%s\n", e.what());
       notes.insert(notes.end(), r.notes.begin(), r.notes.end());
       if (!quiet_) {
@@ -92,8 +102,40 @@ class CheckCommand : public Command {
     return total ? 2 : 0;
   }
 
+  static bool IsJson(const std::string& file) {
+    return file.size() >= 5 && file.compare(file.size() - 5, 5, ".json") == 0;
+  }
+
+  // A COCO results file: the file name, then every problem of CheckCocoResults.
+  ResultsCheckReport CheckCoco(const std::string& file, const ResultsCheckOptions& o) const {
+    ResultsCheckReport r;
+    try {
+      const ResultFileName name = ParseResultFileName(file);
+      if (!o.dataset.empty() && name.dataset != o.dataset)
+        r.problems.emplace_back(
+            file, 0, "file name",
+            fmt::format("names dataset '{}', not '{}' (--dataset)", name.dataset, o.dataset));
+    } catch (const InputError& e) {
+      r.problems.push_back(e);
+    }
+    const CocoAnnType type = ann_type_ == "any" ? CocoAnnType::kAny : ParseCocoAnnType(ann_type_);
+    const std::vector<CocoProblem> problems =
+        CheckCocoResults(file, o.obj_ids ? *o.obj_ids : std::vector<int>{}, type);
+    for (const CocoProblem& p : problems)
+      r.problems.emplace_back(file, p.line, p.Pointer(), p.message);
+    if (problems.empty()) {
+      const std::vector<CocoResult> results =
+          LoadCocoResults(file, o.obj_ids ? *o.obj_ids : std::vector<int>{}, type);
+      std::set<std::pair<int, int>> images;
+      for (const CocoResult& c : results) images.insert({c.scene_id, c.image_id});
+      r.rows = r.estimates = static_cast<long>(results.size());
+      r.images = static_cast<long>(images.size());
+    }
+    return r;
+  }
+
   std::vector<std::string> files_;
-  std::string dataset_, obj_ids_;
+  std::string dataset_, obj_ids_, ann_type_ = "any";
   CsvOptions csv_;
 };
 

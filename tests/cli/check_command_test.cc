@@ -54,3 +54,32 @@ TEST(CheckCommand, ListsEveryProblemWithoutADatasetFolder) {
 
 }  // namespace
 }  // namespace bopeval
+
+namespace bopeval {
+namespace {
+
+TEST(CheckCommand, CocoResultsEveryProblemListed) {
+  const test_support::TempDir tmp("cli_check_coco");
+  const fs::path good = tmp / "m_lmo-test.json";
+  std::ofstream(good) << R"([{"scene_id": 2, "image_id": 3, "category_id": 1, "score": 0.9,
+    "bbox": [1, 2, 30, 40], "time": 0.5}])";
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(BopevalMain({"check", good.string(), "--ann-type", "bbox"}), 0);
+  std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("m_lmo-test.json: OK: 1 estimates, 1 images"), std::string::npos) << out;
+
+  const fs::path bad = tmp / "m_lmo-test_bad.json";
+  std::ofstream(bad) << R"([{"scene_id": 2, "image_id": 3, "category_id": 2, "score": 0.9,
+    "bbox": [1, 2, -30, 40], "time": 0.5},
+   {"scene_id": "2", "image_id": 3, "category_id": 1, "bbox": [1, 2, 3]}])";
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(BopevalMain({"check", bad.string(), "--ann-type", "bbox", "-q"}), 2);
+  out = testing::internal::GetCapturedStdout();
+  // Object 2 is not LM-O's, a negative width, a string id, no score, three bbox values.
+  for (const char* want : {"field '/0/category_id'", "field '/0/bbox'", "field '/1/scene_id'",
+                           "field '/1/score'", "field '/1/bbox'"})
+    EXPECT_NE(out.find(want), std::string::npos) << want << "\n" << out;
+}
+
+}  // namespace
+}  // namespace bopeval
