@@ -19,9 +19,16 @@ std::string ErrorFileText(const SceneErrors& records) {
     Json e = Json::object();
     Json errs = Json::object();
     Json visib = Json::object();
+    // The gt_ids of a record are distinct: append without ordered_map's linear key search
+    // (quadratic in the GT instances of an image otherwise).
+    using Entries = Json::object_t::Container;
+    Entries& errs_entries = errs.get_ref<Json::object_t&>();
+    Entries& visib_entries = visib.get_ref<Json::object_t&>();
+    errs_entries.reserve(r.errors.size());
+    visib_entries.reserve(r.errors.size());
     for (const GtError& g : r.errors) {
-      errs[std::to_string(g.gt_id)] = g.values;
-      visib[std::to_string(g.gt_id)] = g.visib_fract;
+      errs_entries.emplace_back(std::to_string(g.gt_id), Json(g.values));
+      visib_entries.emplace_back(std::to_string(g.gt_id), Json(g.visib_fract));
     }
     e["errors"] = errs;
     e["est_id"] = r.est_id;
@@ -148,7 +155,10 @@ SceneErrors LoadErrorFile(const std::filesystem::path& path) {
     const Json& errs = JsonMember(e, "errors", file, ctx);
     const Json* visib = e.contains("gt_visib_fracts") ? &e["gt_visib_fracts"] : nullptr;
     if (!errs.is_object()) throw InputError(file, 0, ctx + ".errors", "expected an object");
-    for (auto it = errs.begin(); it != errs.end(); ++it) {
+    // gt_visib_fracts has the keys of errors in the same order when bop_toolkit or bopeval
+    // wrote the file: look at the same position first (a search per key would be quadratic).
+    size_t pos = 0;
+    for (auto it = errs.begin(); it != errs.end(); ++it, ++pos) {
       GtError g;
       try {
         g.gt_id = std::stoi(it.key());
@@ -161,8 +171,17 @@ SceneErrors LoadErrorFile(const std::filesystem::path& path) {
       } else {
         g.values.push_back(JsonNumber(*it, file, f));
       }
-      if (visib && visib->contains(it.key())) {
-        const Json& vf = (*visib)[it.key()];
+      const Json* vfp = nullptr;
+      if (visib && visib->is_object()) {
+        const Json::object_t::Container& entries = visib->get_ref<const Json::object_t&>();
+        if (pos < entries.size() && entries[pos].first == it.key()) {
+          vfp = &entries[pos].second;
+        } else if (auto f = visib->find(it.key()); f != visib->end()) {
+          vfp = &*f;
+        }
+      }
+      if (vfp) {
+        const Json& vf = *vfp;
         // bop_toolkit's GPU path writes one-element lists.
         g.visib_fract = JsonNumber(vf.is_array() && !vf.empty() ? vf[0] : vf, file,
                                    ctx + ".gt_visib_fracts." + it.key());
