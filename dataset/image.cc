@@ -49,32 +49,50 @@ void CheckDepthFormat(const std::string& file, int channels, bool depth_ok, bool
                                : std::string("depth image must be 16-bit unsigned"));
 }
 
-// PNG depth through libspng: no message of its own on stderr (a broken file is one
-// InputError), and it decodes straight into 16-bit host-endian rows.
-DepthImage DecodePngDepth(const std::string& bytes, const std::string& file, float scale,
-                          int expected_width, int expected_height) {
-  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(0), &spng_ctx_free);
-  if (!ctx) throw std::bad_alloc();
-  const auto fail = [&](int err) {
-    throw InputError(file, 0, "", fmt::format("cannot decode depth image: {}", spng_strerror(err)));
-  };
+[[noreturn]] void FailSpng(const std::string& file, int err) {
+  throw InputError(file, 0, "", fmt::format("cannot decode depth image: {}", spng_strerror(err)));
+}
+
+// A libspng decoder over `bytes` with the header read and checked: 16-bit single channel
+// (CheckDepthFormat), the expected size (CheckDepthSize).
+struct SpngDepth {
+  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx{nullptr, &spng_ctx_free};
+  spng_ihdr ihdr{};
+};
+SpngDepth OpenSpngDepth(const std::string& bytes, const std::string& file, int expected_width,
+                        int expected_height) {
+  SpngDepth png;
+  png.ctx.reset(spng_ctx_new(0));
+  if (!png.ctx) throw std::bad_alloc();
   // BOP images are at most a few thousand pixels a side; the limit stops a hostile header
   // from asking for gigabytes before the data is read.
-  spng_set_image_limits(ctx.get(), 1 << 15, 1 << 15);
-  if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
-  spng_ihdr ihdr;
-  if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
+  spng_set_image_limits(png.ctx.get(), 1 << 15, 1 << 15);
+  if (int e = spng_set_png_buffer(png.ctx.get(), bytes.data(), bytes.size())) FailSpng(file, e);
+  if (int e = spng_get_ihdr(png.ctx.get(), &png.ihdr)) FailSpng(file, e);
+  const spng_ihdr& ihdr = png.ihdr;
   const int channels = ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE         ? 1
                        : ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE_ALPHA ? 2
                        : ihdr.color_type == SPNG_COLOR_TYPE_TRUECOLOR_ALPHA ? 4
                                                                             : 3;
   CheckDepthFormat(file, channels, ihdr.bit_depth == 16, ihdr.bit_depth == 8);
+  CheckDepthSize(file, static_cast<int>(ihdr.width), static_cast<int>(ihdr.height), expected_width,
+                 expected_height);
+  return png;
+}
+
+// PNG depth through libspng: no message of its own on stderr (a broken file is one
+// InputError), and it decodes straight into 16-bit host-endian rows.
+DepthImage DecodePngDepth(const std::string& bytes, const std::string& file, float scale,
+                          int expected_width, int expected_height) {
+  const SpngDepth png = OpenSpngDepth(bytes, file, expected_width, expected_height);
+  spng_ctx* ctx = png.ctx.get();
+  const auto fail = [&](int err) { FailSpng(file, err); };
+  const spng_ihdr& ihdr = png.ihdr;
   const int width = static_cast<int>(ihdr.width), height = static_cast<int>(ihdr.height);
-  CheckDepthSize(file, width, height, expected_width, expected_height);
   size_t size = 0;
-  if (int e = spng_decoded_image_size(ctx.get(), SPNG_FMT_PNG, &size)) fail(e);
+  if (int e = spng_decoded_image_size(ctx, SPNG_FMT_PNG, &size)) fail(e);
   std::vector<std::uint16_t> raw(size / 2);
-  if (int e = spng_decode_image(ctx.get(), raw.data(), size, SPNG_FMT_PNG, 0)) fail(e);
+  if (int e = spng_decode_image(ctx, raw.data(), size, SPNG_FMT_PNG, 0)) fail(e);
   DepthImage d;
   d.width = width;
   d.height = height;
@@ -99,22 +117,11 @@ void ReadFileInto(const std::filesystem::path& path, std::string* buf) {
 bool DecodePngDepthRows(const std::string& bytes, const std::string& file, float scale,
                         int expected_width, int expected_height, int row_begin, int row_end,
                         DepthImage* out) {
-  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(0), &spng_ctx_free);
-  if (!ctx) throw std::bad_alloc();
-  const auto fail = [&](int err) {
-    throw InputError(file, 0, "", fmt::format("cannot decode depth image: {}", spng_strerror(err)));
-  };
-  spng_set_image_limits(ctx.get(), 1 << 15, 1 << 15);
-  if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
-  spng_ihdr ihdr;
-  if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
-  const int channels = ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE         ? 1
-                       : ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE_ALPHA ? 2
-                       : ihdr.color_type == SPNG_COLOR_TYPE_TRUECOLOR_ALPHA ? 4
-                                                                            : 3;
-  CheckDepthFormat(file, channels, ihdr.bit_depth == 16, ihdr.bit_depth == 8);
+  const SpngDepth png = OpenSpngDepth(bytes, file, expected_width, expected_height);
+  spng_ctx* ctx = png.ctx.get();
+  const auto fail = [&](int err) { FailSpng(file, err); };
+  const spng_ihdr& ihdr = png.ihdr;
   const int width = static_cast<int>(ihdr.width), height = static_cast<int>(ihdr.height);
-  CheckDepthSize(file, width, height, expected_width, expected_height);
   if (ihdr.interlace_method != SPNG_INTERLACE_NONE) return false;
   out->width = width;
   out->height = height;
@@ -123,13 +130,12 @@ bool DecodePngDepthRows(const std::string& bytes, const std::string& file, float
   row_end = std::min(row_end, height);
   if (row_end <= row_begin) return true;
   size_t size = 0;
-  if (int e = spng_decoded_image_size(ctx.get(), SPNG_FMT_PNG, &size)) fail(e);
-  if (int e = spng_decode_image(ctx.get(), nullptr, 0, SPNG_FMT_PNG, SPNG_DECODE_PROGRESSIVE))
-    fail(e);
+  if (int e = spng_decoded_image_size(ctx, SPNG_FMT_PNG, &size)) fail(e);
+  if (int e = spng_decode_image(ctx, nullptr, 0, SPNG_FMT_PNG, SPNG_DECODE_PROGRESSIVE)) fail(e);
   thread_local std::vector<std::uint16_t> row;
   row.resize(static_cast<size_t>(width));
   for (int y = 0; y < row_end; ++y) {
-    const int e = spng_decode_row(ctx.get(), row.data(), row.size() * 2);
+    const int e = spng_decode_row(ctx, row.data(), row.size() * 2);
     if (e != 0 && !(e == SPNG_EOI && y == height - 1)) fail(e);
     if (y < row_begin) continue;
     float* dst = out->data.data() + static_cast<size_t>(y) * width;

@@ -44,22 +44,24 @@ double Mssd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const
   return std::sqrt(best_sq);
 }
 
-double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
-            const Points3& pts, const std::vector<Pose>& model_from_model_syms) {
-  const auto proj_est = ProjectPoints(K, cam_from_model_est, pts);
-  // Python's min() over the per-symmetry maxima: NaN wins only when it is
-  // the first value (the identity), later NaNs never compare smaller.
+namespace {
+
+// MSPD's reduction: Python's min() over the symmetries of numpy's max over the points of the
+// squared distance between proj_est and the symmetric GT pose's projection
+// (`projector_of(cam_from_model_sym)(i)`, point i). NaN: numpy's max propagates it, and min()
+// keeps it only when it is the first value (the identity); later NaNs never compare smaller.
+template <typename Projected, typename ProjectorOf>
+double MinOverSymmetriesOfMaxDistance(const Projected& proj_est, const Pose& cam_from_model_gt,
+                                      const std::vector<Pose>& model_from_model_syms,
+                                      Eigen::Index num_points, ProjectorOf projector_of) {
   double best_sq = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < model_from_model_syms.size(); ++k) {
-    const Pose cam_from_model_sym = ApplySymmetry(cam_from_model_gt, model_from_model_syms[k]);
-    Eigen::Matrix<double, 3, 4> P;
-    P.leftCols<3>() = K * cam_from_model_sym.R;
-    P.col(3) = K * cam_from_model_sym.t;
+    const auto project = projector_of(ApplySymmetry(cam_from_model_gt, model_from_model_syms[k]));
     double max_sq = 0.0;
-    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
-      const Eigen::Vector3d h = P.leftCols<3>() * pts.col(i) + P.col(3);
-      const double du = proj_est(0, i) - h[0] / h[2];
-      const double dv = proj_est(1, i) - h[1] / h[2];
+    for (Eigen::Index i = 0; i < num_points; ++i) {
+      const Eigen::Vector2d w = project(i);
+      const double du = proj_est(0, i) - w[0];
+      const double dv = proj_est(1, i) - w[1];
       const double sq = du * du + dv * dv;
       if (std::isnan(sq)) {  // numpy's max propagates NaN
         max_sq = sq;
@@ -76,6 +78,24 @@ double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const
     }
   }
   return std::sqrt(best_sq);
+}
+
+}  // namespace
+
+double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
+            const Points3& pts, const std::vector<Pose>& model_from_model_syms) {
+  const auto proj_est = ProjectPoints(K, cam_from_model_est, pts);
+  return MinOverSymmetriesOfMaxDistance(proj_est, cam_from_model_gt, model_from_model_syms,
+                                        pts.cols(), [&](const Pose& cam_from_model_sym) {
+                                          Eigen::Matrix<double, 3, 4> P;
+                                          P.leftCols<3>() = K * cam_from_model_sym.R;
+                                          P.col(3) = K * cam_from_model_sym.t;
+                                          return [&pts, P](Eigen::Index i) {
+                                            const Eigen::Vector3d h =
+                                                P.leftCols<3>() * pts.col(i) + P.col(3);
+                                            return Eigen::Vector2d(h[0] / h[2], h[1] / h[2]);
+                                          };
+                                        });
 }
 
 double Add(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Points3& pts) {
@@ -130,32 +150,13 @@ double Mspd(const Pose& cam_from_model_est, const Pose& cam_from_model_gt,
   if (camera.IsPinholeK())
     return Mspd(cam_from_model_est, cam_from_model_gt, camera.K, pts, model_from_model_syms);
   const auto proj_est = ProjectPoints(camera, cam_from_model_est, pts);
-  // As the K overload: min over symmetries of the max distance, NaN as numpy / min() do.
-  double best_sq = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < model_from_model_syms.size(); ++k) {
-    const Pose cam_from_model_sym = ApplySymmetry(cam_from_model_gt, model_from_model_syms[k]);
-    double max_sq = 0.0;
-    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
-      const Eigen::Vector2d w =
-          camera.EyeToWindow(cam_from_model_sym.R * pts.col(i) + cam_from_model_sym.t);
-      const double du = proj_est(0, i) - w[0];
-      const double dv = proj_est(1, i) - w[1];
-      const double sq = du * du + dv * dv;
-      if (std::isnan(sq)) {
-        max_sq = sq;
-        break;
-      }
-      max_sq = std::max(max_sq, sq);
-      if (max_sq > best_sq) break;
-    }
-    if (k == 0) {
-      if (std::isnan(max_sq)) return max_sq;
-      best_sq = max_sq;
-    } else if (max_sq < best_sq) {
-      best_sq = max_sq;
-    }
-  }
-  return std::sqrt(best_sq);
+  return MinOverSymmetriesOfMaxDistance(
+      proj_est, cam_from_model_gt, model_from_model_syms, pts.cols(),
+      [&](const Pose& cam_from_model_sym) {
+        return [&pts, &camera, cam_from_model_sym](Eigen::Index i) {
+          return camera.EyeToWindow(cam_from_model_sym.R * pts.col(i) + cam_from_model_sym.t);
+        };
+      });
 }
 
 double Proj(const Pose& cam_from_model_est, const Pose& cam_from_model_gt, const Eigen::Matrix3d& K,
