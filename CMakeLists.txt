@@ -10,6 +10,8 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 option(BOPEVAL_BUILD_TESTS "Build the unit and parity tests" ON)
+# The benchmarks (bench/README.md). .ci/test leaves them out: about 50 s of its 2-core build.
+option(BOPEVAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 # A sanitizer build (clang): every target with ASan + UBSan (float-cast-overflow included,
 # no recovery: the first report fails the run), and the readers' libFuzzer harness
 # (tests/dataset/fuzz_readers.cc). tests/dataset/run_fuzz.sh configures, builds and runs it.
@@ -62,7 +64,9 @@ add_subdirectory(reports)
 add_subdirectory(model_runner)
 add_subdirectory(ablation)
 add_subdirectory(cli)
-add_subdirectory(bench)
+if(BOPEVAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 # The Python module sits on top: it may use any library, nothing uses it.
 set(BOPEVAL_PYTHON_BUILT OFF)
