@@ -464,17 +464,23 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
   const fs::path eval_root = options.out_dir / "eval";
   AblationResult result;
   std::vector<fs::path> eval_dirs;
+  // The run options of variant v (its trained model, if any, replaces `model` later).
+  auto variant_run = [&](const AblationVariant& v) {
+    RunOptions ro = config.run;
+    ro.model = v.model;
+    ro.tta = v.tta;
+    ro.options = v.options;
+    ro.threads = options.threads;
+    ro.quiet = options.quiet;
+    return ro;
+  };
   // Every variant whose model exists now (not trained by this run) is configured once before
   // any variant runs, so that a bad model folder or runner option of a later variant stops the
   // ablation before the first file is written.
   for (size_t i = 0; i < config.variants.size(); ++i) {
     const AblationVariant& v = config.variants[i];
     if (!v.train.is_null()) continue;
-    RunOptions ro = config.run;
-    ro.model = v.model;
-    ro.tta = v.tta;
-    ro.options = v.options;
-    ro.threads = options.threads;
+    RunOptions ro = variant_run(v);
     ro.quiet = true;
     try {
       const RunnerRegistry registry = VariantRegistry(v);
@@ -501,12 +507,7 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
     try {
       const std::vector<int> seeds = v.seeds.empty() ? std::vector<int>{0} : v.seeds;
       for (int seed : seeds) {
-        RunOptions ro = config.run;
-        ro.model = v.model;
-        ro.tta = v.tta;
-        ro.options = v.options;
-        ro.threads = options.threads;
-        ro.quiet = options.quiet;
+        RunOptions ro = variant_run(v);
 
         AblationVariantResult vr;
         vr.group = v.name;

@@ -109,15 +109,7 @@ class CheckCommand : public Command {
   // A COCO results file: the file name, then every problem of CheckCocoResults.
   ResultsCheckReport CheckCoco(const std::string& file, const ResultsCheckOptions& o) const {
     ResultsCheckReport r;
-    try {
-      const ResultFileName name = ParseResultFileName(file);
-      if (!o.dataset.empty() && name.dataset != o.dataset)
-        r.problems.emplace_back(
-            file, 0, "file name",
-            fmt::format("names dataset '{}', not '{}' (--dataset)", name.dataset, o.dataset));
-    } catch (const InputError& e) {
-      r.problems.push_back(e);
-    }
+    CheckResultFileName(file, o.dataset, &r.problems);
     const CocoAnnType type = ann_type_ == "any" ? CocoAnnType::kAny : ParseCocoAnnType(ann_type_);
     const std::vector<CocoProblem> problems =
         CheckCocoResults(file, o.obj_ids ? *o.obj_ids : std::vector<int>{}, type);

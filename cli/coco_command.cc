@@ -20,9 +20,7 @@ class CocoCommand : public Command {
       : Command(parent, "coco",
                 "COCO AP/AR of 2D detections (bbox) or segmentations (segm), as "
                 "eval_bop22_coco.py") {
-    app_->add_option("--datasets-path", datasets_path_, "Folder holding the BOP datasets")
-        ->required()
-        ->check(CLI::ExistingDirectory);
+    AddDatasetsPathOption(app_, &datasets_path_);
     app_->add_option("--results", results_,
                      "COCO results JSON, named METHOD_DATASET-SPLIT[-TYPE][_ANY].json")
         ->required()

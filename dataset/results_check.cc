@@ -32,19 +32,24 @@ std::string IdList(const std::vector<int>& ids) {
 
 }  // namespace
 
+void CheckResultFileName(const std::string& file, const std::string& dataset,
+                         std::vector<InputError>* problems) {
+  try {
+    const ResultFileName name = ParseResultFileName(file);
+    if (!dataset.empty() && name.dataset != dataset)
+      problems->emplace_back(
+          file, 0, "file name",
+          fmt::format("names dataset '{}', not '{}' (--dataset)", name.dataset, dataset));
+  } catch (const InputError& e) {
+    problems->push_back(e);
+  }
+}
+
 ResultsCheckReport CheckResultsCsvText(const std::string& text, const std::string& file,
                                        const ResultsCheckOptions& opt) {
   ResultsCheckReport rep;
   std::vector<InputError>& P = rep.problems;
-  try {
-    const ResultFileName name = ParseResultFileName(file);
-    if (!opt.dataset.empty() && name.dataset != opt.dataset)
-      P.emplace_back(
-          file, 0, "file name",
-          fmt::format("names dataset '{}', not '{}' (--dataset)", name.dataset, opt.dataset));
-  } catch (const InputError& e) {
-    P.push_back(e);
-  }
+  CheckResultFileName(file, opt.dataset, &P);
   std::vector<InputError> row_problems;
   const std::vector<Estimate> ests = ParseResultsCsv(text, file, opt.csv, &row_problems);
   // Rows: every line but a header on line 1 and the empty rest after a final newline.

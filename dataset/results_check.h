@@ -30,6 +30,11 @@ struct ResultsCheckReport {
   long estimates = 0;                // valid rows
 };
 
+// The file name's problems, appended to `problems`: not METHOD_DATASET-SPLIT[-TYPE][_ANY].ext,
+// or naming another dataset than `dataset` (when not empty).
+void CheckResultFileName(const std::string& file, const std::string& dataset,
+                         std::vector<InputError>* problems);
+
 // Every problem: the file name (METHOD_DATASET-SPLIT[-TYPE][_ANY].csv), each row's shape and
 // fields (integers, finite numbers, R a rotation), negative ids, objects and scenes outside
 // the given lists, rows repeating an earlier row's scene, image, object and pose, per-image
