@@ -28,7 +28,8 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-[[noreturn]] void Fail(const fs::path& file, const std::string& field, const std::string& what) {
+[[noreturn]] void FailTraining(const fs::path& file, const std::string& field,
+                               const std::string& what) {
   throw InputError(file.string(), 0, field, what);
 }
 
@@ -96,19 +97,19 @@ Json DefaultTraining() {
 
 void Merge(Json* into, const Json& from, const fs::path& file, const std::string& field) {
   if (from.is_null()) return;
-  if (!from.is_object()) Fail(file, field, "expected an object");
+  if (!from.is_object()) FailTraining(file, field, "expected an object");
   for (auto it = from.begin(); it != from.end(); ++it) {
     if (!kTrainKeys.count(it.key())) {
       std::string known;
       for (const std::string& k : kTrainKeys) known += (known.empty() ? "" : ", ") + k;
-      Fail(file, field + "." + it.key(), fmt::format("unknown key (known: {})", known));
+      FailTraining(file, field + "." + it.key(), fmt::format("unknown key (known: {})", known));
     }
     if (it.key() == "data") {
-      if (!it->is_object()) Fail(file, field + ".data", "expected an object");
+      if (!it->is_object()) FailTraining(file, field + ".data", "expected an object");
       for (auto d = it->begin(); d != it->end(); ++d) {
         if (!kDataKeys.count(d.key()))
-          Fail(file, field + ".data." + d.key(),
-               "unknown key (known: images, objects, scenes, seed)");
+          FailTraining(file, field + ".data." + d.key(),
+                       "unknown key (known: images, objects, scenes, seed)");
         (*into)["data"][d.key()] = *d;
       }
     } else {
@@ -121,7 +122,7 @@ int PositiveInt(const Json& c, const std::string& key, const fs::path& file,
                 const std::string& field) {
   const Json& v = c.at(key);
   if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 100000000)
-    Fail(file, field + "." + key, "expected a positive integer");
+    FailTraining(file, field + "." + key, "expected a positive integer");
   return v.get<int>();
 }
 
@@ -140,24 +141,24 @@ namespace {
 
 void CheckTraining(const Json& c, const fs::path& file, const std::string& field) {
   if (c["labels"] != "soft" && c["labels"] != "hard")
-    Fail(file, field + ".labels", "expected \"soft\" or \"hard\"");
+    FailTraining(file, field + ".labels", "expected \"soft\" or \"hard\"");
   const Json& k = c["K"];
   if (!k.is_number_integer() || (k != 576 && k != 1944 && k != 4608))
-    Fail(file, field + ".K", "expected 576, 1944 or 4608");
+    FailTraining(file, field + ".K", "expected 576, 1944 or 4608");
   if (!c["persp_correction"].is_boolean())
-    Fail(file, field + ".persp_correction", "expected true or false");
+    FailTraining(file, field + ".persp_correction", "expected true or false");
   for (const char* key :
        {"steps", "batch", "warmup", "threads", "input_size", "depth_bins", "sample_seed"})
     PositiveInt(c, key, file, field);
   if (c["input_size"].get<int>() % 32 != 0)
-    Fail(file, field + ".input_size", "expected a multiple of 32");
+    FailTraining(file, field + ".input_size", "expected a multiple of 32");
   if (!c["lr"].is_number() || !(c["lr"].get<double>() > 0.0))
-    Fail(file, field + ".lr", "expected a positive number");
+    FailTraining(file, field + ".lr", "expected a positive number");
   const Json& r = c["depth_range"];
   if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number() ||
       !(r[0].get<double>() < r[1].get<double>()))
-    Fail(file, field + ".depth_range", "expected [near, far] with near < far");
-  if (!c["widths"].is_object()) Fail(file, field + ".widths", "expected an object");
+    FailTraining(file, field + ".depth_range", "expected [near, far] with near < far");
+  if (!c["widths"].is_object()) FailTraining(file, field + ".widths", "expected an object");
   for (const char* key : {"seed", "scenes", "images", "objects"})
     PositiveInt(c["data"], key, file, field + ".data");
 }

@@ -46,7 +46,7 @@ std::string Cell(const TableCell& c, int rank, const std::string& missing, int d
   return "<td class=\"" + cls + "\">" + v + "</td>";
 }
 
-std::string Figure(const HtmlFigure& f) {
+std::string FigureHtml(const HtmlFigure& f) {
   std::string s = "<figure class=\"plot\" id=\"" + EscapeHtml(f.id) + "\">\n" + f.svg + "\n";
   s += "<figcaption>" + EscapeHtml(f.title);
   for (const auto& [text, path] : f.links)
@@ -136,7 +136,7 @@ std::string RenderHtml(const HtmlPage& page, const TableFormatOptions& opt) {
           s += HtmlTable(b.table, opt);
           break;
         case HtmlBlock::Kind::kFigure:
-          s += Figure(b.figure);
+          s += FigureHtml(b.figure);
           break;
         case HtmlBlock::Kind::kImages:
           s += Images(b.images);

@@ -10,8 +10,6 @@
 namespace bopeval {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // (e1, e2) spanning the plane orthogonal to coordinate axis `axis`, with e1 x e2 = e_axis.
 std::pair<Eigen::Vector3d, Eigen::Vector3d> RadialBasis(int axis) {
   const Eigen::Vector3d e[3] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
@@ -32,7 +30,7 @@ std::pair<double, double> RingCosSin(int k, int n) {
     const auto [c, s] = RingCosSin(n / 2 - k, n);
     return {-c, s};
   }
-  const double a = 2.0 * kPi * k / n;
+  const double a = 2.0 * std::numbers::pi * k / n;
   return {std::cos(a), std::sin(a)};
 }
 
@@ -361,7 +359,7 @@ SynthObject MakeSynthObject(int obj_id) {
       mesh = RevolveProfile(CupProfile(26 * s, 34 * s, -38 * s, 74 * s, 3.5 * s, 6 * s), segments,
                             2, offset);
       continuous.push_back({Eigen::Vector3d::UnitZ(), offset});
-      obj.continuous_step = 2.0 * kPi / segments;
+      obj.continuous_step = 2.0 * std::numbers::pi / segments;
       obj.colour = {0.85, 0.25, 0.2};
       break;
     }
@@ -415,7 +413,7 @@ SynthObject MakeSynthObject(int obj_id) {
       std::vector<Eigen::Vector3d> path;
       const int n = 20;
       for (int i = 0; i <= n; ++i) {
-        const double a = -kPi / 2 + kPi * i / n;
+        const double a = -std::numbers::pi / 2 + std::numbers::pi * i / n;
         path.emplace_back(r - 2 * s + 24 * s * std::cos(a), 0.0, -27 * s * std::sin(a));
       }
       mesh.Append(Tube(path, 6 * s, 14));
@@ -432,7 +430,7 @@ SynthObject MakeSynthObject(int obj_id) {
       mesh = RevolveProfile(p, segments, 1, Eigen::Vector3d::Zero());
       continuous.push_back({Eigen::Vector3d::UnitY(), Eigen::Vector3d::Zero()});
       discrete.push_back(HalfTurn(2, Eigen::Vector3d::Zero()));
-      obj.continuous_step = 2.0 * kPi / segments;
+      obj.continuous_step = 2.0 * std::numbers::pi / segments;
       obj.colour = {0.2, 0.75, 0.8};
       break;
     }

@@ -24,17 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kMinVisibFract = 0.1;  // BOP'19 targets: instances at least 10 % visible
-
-// Stream tags of StreamSeed.
-enum StreamTag : std::uint64_t {
-  kSceneStream = 1,
-  kLayoutStream = 2,
-  kDepthNoiseStream = 3,
-  kAppearanceStream = 4,
-};
-
 double Round4(double v) { return std::round(v * 1e4) / 1e4; }
 
 Eigen::Matrix3d RotX(double a) {
@@ -67,8 +56,8 @@ SceneSetup MakeSceneSetup(const SynthOptions& opt, int scene_id) {
   const auto& scales = opt.depth_scales;
   s.camera.depth_scale = scales.empty() ? 1.0 : scales[(scene_id - 1) % scales.size()];
   const double zb = rng.Uniform(1050.0, 1250.0);
-  const double tilt = rng.Uniform(10.0, 25.0) * kPi / 180.0;
-  const double roll = rng.Uniform(-15.0, 15.0) * kPi / 180.0;
+  const double tilt = rng.Uniform(10.0, 25.0) * std::numbers::pi / 180.0;
+  const double roll = rng.Uniform(-15.0, 15.0) * std::numbers::pi / 180.0;
   const Eigen::Matrix3d Rp = RotZ(roll) * RotX(tilt);
   s.plane_point = Eigen::Vector3d(0.0, 0.0, zb);
   s.plane_normal = Rp * -Eigen::Vector3d::UnitZ();
@@ -526,7 +515,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
       info.num_instances += static_cast<int>(r.gts.size());
       std::map<int, int> counts;  // obj_id -> instances with visib_fract >= 0.1
       for (size_t k = 0; k < r.gts.size(); ++k) {
-        if (r.infos[k].visib_fract >= kMinVisibFract) ++counts[r.gts[k].obj_id];
+        if (r.infos[k].visib_fract >= kSynthMinVisibFract) ++counts[r.gts[k].obj_id];
       }
       for (const auto& [obj_id, n] : counts) {
         targets19.push_back({scene_id, im, obj_id, n});

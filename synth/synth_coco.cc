@@ -71,7 +71,6 @@ bool BoxOf(const Mask& m, double box[4]) {
   return true;
 }
 
-double Round6(double v) { return std::round(v * 1e6) / 1e6; }
 double Round2(double v) { return std::round(v * 100.0) / 100.0; }
 double Round1(double v) { return std::round(v * 10.0) / 10.0; }
 
@@ -99,7 +98,7 @@ SynthCocoFile WriteSynthCocoResults(const fs::path& datasets_path, const std::st
       if (!gt.count(im_id) || !gi.count(im_id)) continue;
       SynthRng rng(StreamSeed(opt.seed, kCocoStream, static_cast<std::uint64_t>(st.scene_id),
                               static_cast<std::uint64_t>(im_id)));
-      const double time = Round6(rng.Uniform(0.02, 0.08));
+      const double time = RoundDecimals6(rng.Uniform(0.02, 0.08));
       std::vector<CocoResult> dets;
       int width = 0, height = 0;
       auto add = [&](int obj_id, double score, const Mask& m, bool jitter_box) {

@@ -28,16 +28,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kMinVisibFract = 0.1;
-
-enum StreamTag : std::uint64_t {
-  kPredictionStream = 11,
-  kShuffleStream = 12,
-  kDetectionStream = 13,
-};
-
-double Round6(double v) { return std::round(v * 1e6) / 1e6; }
 double Round3(double v) { return std::round(v * 1e3) / 1e3; }
 
 void CheckMethodName(const std::string& method) {
@@ -89,7 +79,7 @@ std::vector<ImageGt> LoadTargetImages(const fs::path& dataset_dir, const std::st
 
 // A rotation by `deg` degrees about a random axis.
 Eigen::Matrix3d RandomTurn(SynthRng& rng, double deg) {
-  return Eigen::AngleAxisd(deg * kPi / 180.0, rng.UnitVector()).toRotationMatrix();
+  return Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, rng.UnitVector()).toRotationMatrix();
 }
 
 // A random non-trivial symmetry of the object: model_from_model_sym.
@@ -104,7 +94,8 @@ Pose RandomSymmetry(const ModelInfo& info, SynthRng& rng) {
     model_from_model_sym.t = info.symmetries_discrete[d - 1].topRightCorner<3, 1>();
   }
   for (const ContinuousSymmetry& cs : info.symmetries_continuous) {
-    const double angle = d == 0 ? rng.Uniform(0.3, 2.0 * kPi - 0.3) : rng.Uniform(0.0, 2.0 * kPi);
+    const double angle = d == 0 ? rng.Uniform(0.3, 2.0 * std::numbers::pi - 0.3)
+                                : rng.Uniform(0.0, 2.0 * std::numbers::pi);
     const Eigen::Matrix3d Rc = Eigen::AngleAxisd(angle, cs.axis.normalized()).toRotationMatrix();
     const Pose continuous{Rc, cs.offset - Rc * cs.offset};
     // bop_toolkit's composition order: continuous after discrete.
@@ -135,7 +126,7 @@ class PredictionMaker {
     time_ = Round3(rng.Uniform(0.1, 1.5));
     for (size_t k = 0; k < im.gts.size(); ++k) {
       const double visib = im.infos[k].visib_fract;
-      if (visib >= kMinVisibFract) {
+      if (visib >= kSynthMinVisibFract) {
         if (rng.Bernoulli(opt_.miss_prob)) {
           ++*misses;
           continue;
@@ -183,7 +174,7 @@ class PredictionMaker {
     r.est.scene_id = im_->scene_id;
     r.est.im_id = im_->im_id;
     r.est.obj_id = obj_id;
-    r.est.score = Round6(score);
+    r.est.score = RoundDecimals6(score);
     r.est.cam_from_model = cam_from_model;
     r.est.time = time_;
     label["scene_id"] = im_->scene_id;
@@ -219,7 +210,7 @@ class PredictionMaker {
         t += rng.UnitVector() * rng.Uniform(1.0, 2.5) * info.diameter;
       } else {
         kind = "gross_flip180";
-        R = R * Eigen::AngleAxisd(kPi, rng.UnitVector()).toRotationMatrix();
+        R = R * Eigen::AngleAxisd(std::numbers::pi, rng.UnitVector()).toRotationMatrix();
         t = c - R * centre_m;
       }
       rot_sigma = 0.5;
@@ -344,7 +335,7 @@ SynthDetectionFile WriteSynthDetections(const fs::path& datasets_path,
     for (size_t k = 0; k < im.gts.size(); ++k) {
       const GtInfo& gi = im.infos[k];
       if (gi.px_count_visib <= 0 || gi.bbox_visib[2] < 0) continue;
-      const double p_miss = opt.miss_prob + (gi.visib_fract < kMinVisibFract ? 0.5 : 0.0);
+      const double p_miss = opt.miss_prob + (gi.visib_fract < kSynthMinVisibFract ? 0.5 : 0.0);
       if (rng.Bernoulli(p_miss)) continue;
       const double bw = gi.bbox_visib[2], bh = gi.bbox_visib[3];
       double x0 = gi.bbox_visib[0] + opt.bbox_jitter * bw * rng.Normal();

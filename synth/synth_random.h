@@ -19,6 +19,24 @@
 
 namespace bopeval {
 
+// Shared by the generator's files.
+inline constexpr double kSynthMinVisibFract = 0.1;  // BOP'19 targets: at least 10 % visible
+
+// Stream tags of StreamSeed, one list for every generator file so that no two streams share a
+// tag.
+enum SynthStreamTag : std::uint64_t {
+  kSceneStream = 1,
+  kLayoutStream = 2,
+  kDepthNoiseStream = 3,
+  kAppearanceStream = 4,
+  kPredictionStream = 11,
+  kShuffleStream = 12,
+  kDetectionStream = 13,
+};
+
+// Rounding to a fixed number of decimals, as the generator writes its numbers.
+inline double RoundDecimals6(double v) { return std::round(v * 1e6) / 1e6; }
+
 // splitmix64 finaliser: a well-mixed 64-bit function of x.
 inline std::uint64_t SplitMix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;

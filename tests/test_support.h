@@ -1,6 +1,6 @@
-// Test helpers shared by the test binaries: a self-removing temporary folder, a shell
-// command runner that captures exit code, stdout and stderr, and a gzip file reader (the
-// binaries that call it link ZLIB::ZLIB).
+// Test helpers shared by the test binaries: the test data paths, a self-removing temporary
+// folder, a shell command runner that captures exit code, stdout and stderr, and a gzip file
+// reader (the binaries that call it link ZLIB::ZLIB).
 #pragma once
 
 #include <sys/wait.h>
@@ -20,6 +20,18 @@
 #include "dataset/json_io.h"
 
 namespace bopeval::test_support {
+
+// tests/data (BOPEVAL_TEST_DATA, set by bopeval_add_test) and the cases that several test files
+// read.
+inline const std::filesystem::path kTestData = std::filesystem::path(BOPEVAL_TEST_DATA);
+inline const std::filesystem::path kGoldenDev = kTestData / "golden/dev";
+inline const std::filesystem::path kGoldenIcmi = kGoldenDev / "icmi";
+inline const std::filesystem::path kGoldenCsv = kGoldenDev / "results/synth_icmi-test.csv";
+inline const std::filesystem::path kYcbvSlice = kTestData / "ycbv_slice";
+inline const std::filesystem::path kYcbvSliceCsv =
+    kYcbvSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
+inline const std::filesystem::path kMrcnetFixture = kTestData / "mrcnet_fixture";
+inline const std::filesystem::path kCocoData = kTestData / "coco";
 
 // A fresh empty folder std::filesystem::temp_directory_path() / "bopeval_<tag>_<pid>_<n>",
 // n counting the TempDirs of this process: unique per process and call (ctest runs the tests

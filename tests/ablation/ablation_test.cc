@@ -23,7 +23,7 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
+using test_support::kMrcnetFixture;
 
 // Written once per test binary: ROOT/datasets/synth, ROOT/preds/{low,high}_synth-test.csv,
 // ROOT/detections.json (the detections of objects 1 and 5, the fixture's decoders),
@@ -61,7 +61,7 @@ fs::path Root() {
       if (obj == 1 || obj == 5) kept.push_back(d);
     }
     WriteFileAtomic(r / "detections.json", kept.dump());
-    fs::copy(kFixture / "split", r / "mrcnet", fs::copy_options::recursive);
+    fs::copy(kMrcnetFixture / "split", r / "mrcnet", fs::copy_options::recursive);
     std::string model = ReadFileText(r / "mrcnet/model.json");
     const std::string from = "\"dataset\": \"lmo\"";
     model.replace(model.find(from), from.size(), "\"dataset\": \"synth\"");
@@ -503,22 +503,20 @@ TEST(Ablation, AVariantFailingAtRunTimeLeavesTheEarlierOnesComplete) {
   EXPECT_FALSE(fs::exists(Root() / "outfail/report"));
 }
 
-int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
-
 TEST(Ablation, Command) {
   const fs::path config = WriteConfig(BaseConfig(), "cli.json");
   const fs::path out = Root() / "outcli";
   fs::remove_all(out);
-  ASSERT_EQ(RunCli({"ablate", config.string(), "--out", out.string(), "--threads", "2", "--quiet",
-                    "--no-timestamp", "--format", "md"}),
+  ASSERT_EQ(BopevalMain({"ablate", config.string(), "--out", out.string(), "--threads", "2",
+                         "--quiet", "--no-timestamp", "--format", "md"}),
             0);
   EXPECT_TRUE(fs::is_regular_file(out / "results/low_synth-test.csv"));
   EXPECT_TRUE(fs::is_regular_file(out / "eval/high_synth-test/scores_bop19.json"));
   EXPECT_TRUE(fs::is_regular_file(out / "report/report.md"));
   Json bad = BaseConfig();
   bad["variants"][0]["runner"] = "nope";
-  EXPECT_EQ(RunCli({"ablate", WriteConfig(bad, "clibad.json").string(), "--quiet"}), 2);
-  EXPECT_EQ(RunCli({"ablate", (Root() / "missing.json").string()}), 2);
+  EXPECT_EQ(BopevalMain({"ablate", WriteConfig(bad, "clibad.json").string(), "--quiet"}), 2);
+  EXPECT_EQ(BopevalMain({"ablate", (Root() / "missing.json").string()}), 2);
 }
 
 }  // namespace

@@ -11,11 +11,12 @@
 #include "dataset/image.h"
 #include "dataset/model.h"
 #include "dataset/scene.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
 
-const std::filesystem::path kIcmi = std::filesystem::path(BOPEVAL_TEST_DATA) / "golden/dev/icmi";
+using test_support::kGoldenIcmi;
 
 std::string Id6(int id) {
   char buf[16];
@@ -33,14 +34,15 @@ long MaskDiff(const Mask& a, const Mask& b) {
 TEST(GtInfo, MatchesBopToolkitOnGoldenDataset) {
   Renderer ren;
   for (int obj_id = 1; obj_id <= 6; ++obj_id) {
-    ren.AddModel(LoadPlyModel(kIcmi / "models_eval" / ("obj_" + Id6(obj_id) + ".ply"), obj_id));
+    ren.AddModel(
+        LoadPlyModel(kGoldenIcmi / "models_eval" / ("obj_" + Id6(obj_id) + ".ply"), obj_id));
   }
   int instances = 0, masks_checked = 0, truncated = 0;
   double max_visib_diff = 0.0, max_count_rel = 0.0, max_mask_rel = 0.0;
   long max_mask_diff = 0;
   int max_bbox_diff = 0;
   for (int scene_id = 1; scene_id <= 4; ++scene_id) {
-    const auto dir = kIcmi / "test" / Id6(scene_id);
+    const auto dir = kGoldenIcmi / "test" / Id6(scene_id);
     const SceneGt scene_gt = LoadSceneGt(dir / "scene_gt.json");
     const SceneCamera cams = LoadSceneCamera(dir / "scene_camera.json");
     const SceneGtInfo ref_info = LoadSceneGtInfo(dir / "scene_gt_info.json");

@@ -11,14 +11,14 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
+using test_support::kTestData;
 
 TEST(CheckCommand, RealSubmissionsPass) {
   for (const char* f : {"real_csv/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-"
                         "d42fc7f875d2.csv",
                         "golden/dev/results/synth_icmi-test.csv"}) {
     testing::internal::CaptureStdout();
-    EXPECT_EQ(BopevalMain({"check", (kData / f).string()}), 0) << f;
+    EXPECT_EQ(BopevalMain({"check", (kTestData / f).string()}), 0) << f;
     const std::string out = testing::internal::GetCapturedStdout();
     EXPECT_NE(out.find(": OK: "), std::string::npos) << out;
   }

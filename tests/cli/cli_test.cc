@@ -17,8 +17,8 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
-const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
+using test_support::kGoldenCsv;
+using test_support::kGoldenDev;
 
 using RunResult = test_support::CommandResult;
 
@@ -33,13 +33,13 @@ TempDir Fresh(const std::string& name) { return TempDir("cli_" + name); }
 // A copy of the golden dataset that a test may corrupt.
 TempDir CopyDataset(const std::string& name) {
   TempDir d = Fresh(name);
-  fs::copy(kDev / "icmi", d / "icmi", fs::copy_options::recursive);
+  fs::copy(kGoldenDev / "icmi", d / "icmi", fs::copy_options::recursive);
   return d;
 }
 
 // Writes the golden CSV with line `line_no` (1-based) replaced.
 fs::path CsvWithLine(const fs::path& dir, int line_no, const std::string& replacement) {
-  std::istringstream in(ReadFileText(kCsv));
+  std::istringstream in(ReadFileText(kGoldenCsv));
   std::string line, out;
   for (int i = 1; std::getline(in, line); ++i) out += (i == line_no ? replacement : line) + "\n";
   const fs::path p = dir / "synth_icmi-test.csv";
@@ -48,7 +48,7 @@ fs::path CsvWithLine(const fs::path& dir, int line_no, const std::string& replac
 }
 
 std::string Line(int line_no) {
-  std::istringstream in(ReadFileText(kCsv));
+  std::istringstream in(ReadFileText(kGoldenCsv));
   std::string line;
   for (int i = 1; std::getline(in, line); ++i)
     if (i == line_no) return line;
@@ -86,7 +86,7 @@ TEST(Cli, TyposGetDidYouMean) {
   struct Case {
     std::string args, err;
   };
-  const std::string eval = EvalArgs(kDev, kCsv);
+  const std::string eval = EvalArgs(kGoldenDev, kGoldenCsv);
   const std::vector<Case> cases = {
       {"evl",
        "bopeval: error: unknown subcommand 'evl'; did you mean 'eval'? (bopeval --help "
@@ -106,10 +106,10 @@ TEST(Cli, TyposGetDidYouMean) {
       {eval + " --zzzzzzzz",
        "bopeval: error: eval: unknown option '--zzzzzzzz' (bopeval eval "
        "--help lists the options)\n"},
-      {"eval --datasets_path " + kDev.string() + " --results " + kCsv.string(),
+      {"eval --datasets_path " + kGoldenDev.string() + " --results " + kGoldenCsv.string(),
        "bopeval: error: eval: '--datasets_path' is bop_toolkit's spelling; bopeval's is "
        "'--datasets-path'\n"},
-      {"eval --datasets-path " + kDev.string() + " --result_filenames " + kCsv.string(),
+      {"eval --datasets-path " + kGoldenDev.string() + " --result_filenames " + kGoldenCsv.string(),
        "bopeval: error: eval: '--result_filenames' is bop_toolkit's option; bopeval eval takes "
        "'--results' with the paths of the CSVs (several allowed: --results A.csv B.csv)\n"},
       {eval + " --eval_path out",
@@ -134,8 +134,8 @@ TEST(Cli, TyposGetDidYouMean) {
 
 TEST(Cli, ConsoleNumbersAreShortJsonKeepsFullPrecision) {
   const TempDir tmp = Fresh("console");
-  const RunResult r =
-      RunBopeval(EvalArgs(kDev, kCsv, "vsd,mssd,mspd") + " --quiet --out " + tmp.path().string());
+  const RunResult r = RunBopeval(EvalArgs(kGoldenDev, kGoldenCsv, "vsd,mssd,mspd") +
+                                 " --quiet --out " + tmp.path().string());
   ASSERT_EQ(r.code, 0) << r.err;
   const Json j = LoadJsonFile(tmp / "synth_icmi-test/scores_bop19.json");
   const double mssd = j["bop19_average_recall_mssd"].get<double>();
@@ -154,9 +154,9 @@ TEST(Cli, ConsoleNumbersAreShortJsonKeepsFullPrecision) {
 
 TEST(Cli, ScoresHonoursOut) {
   const TempDir tmp = Fresh("scores_out");
-  fs::copy(kDev / "reference/synth_icmi-test", tmp / "synth_icmi-test",
+  fs::copy(kGoldenDev / "reference/synth_icmi-test", tmp / "synth_icmi-test",
            fs::copy_options::recursive);
-  const RunResult r = RunBopeval("scores --quiet --datasets-path " + kDev.string() +
+  const RunResult r = RunBopeval("scores --quiet --datasets-path " + kGoldenDev.string() +
                                  " --result-dir " + (tmp / "synth_icmi-test").string() +
                                  " --errors mssd --out " + (tmp / "elsewhere").string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -164,7 +164,7 @@ TEST(Cli, ScoresHonoursOut) {
   ASSERT_TRUE(fs::exists(out / "scores_bop19.json"));
   EXPECT_TRUE(fs::exists(out / "bopeval_summary.json"));
   EXPECT_FALSE(fs::exists(tmp / "synth_icmi-test/bopeval_summary.json"));  // nothing written there
-  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/scores_bop19.json");
   EXPECT_EQ(LoadJsonFile(out / "scores_bop19.json")["bop19_average_recall_mssd"],
             ref["bop19_average_recall_mssd"]);
   // The score files of the error folders went there too.
@@ -177,8 +177,8 @@ TEST(Cli, ScoresHonoursOut) {
 
 TEST(Cli, VisDrawsChosenImages) {
   const TempDir tmp = Fresh("vis");
-  const std::string common = "vis --datasets-path " + kDev.string() + " --results " +
-                             kCsv.string() + " --scene 1 --images 0,2 --out ";
+  const std::string common = "vis --datasets-path " + kGoldenDev.string() + " --results " +
+                             kGoldenCsv.string() + " --scene 1 --images 0,2 --out ";
   // Without an eval folder: GT and every estimate, labelled with their scores.
   const RunResult plain = RunBopeval(common + (tmp / "plain").string());
   ASSERT_EQ(plain.code, 0) << plain.err;
@@ -186,7 +186,10 @@ TEST(Cli, VisDrawsChosenImages) {
     EXPECT_GT(fs::file_size(tmp / "plain" / f), 10000u) << f;
   EXPECT_EQ(CountLines(plain.out), 2) << plain.out;
   // With it: the errors and the missed GT; --objects keeps those objects only.
-  ASSERT_EQ(RunBopeval(EvalArgs(kDev, kCsv) + " --quiet --out " + (tmp / "eval").string()).code, 0);
+  ASSERT_EQ(
+      RunBopeval(EvalArgs(kGoldenDev, kGoldenCsv) + " --quiet --out " + (tmp / "eval").string())
+          .code,
+      0);
   const RunResult ev = RunBopeval(common + (tmp / "ev").string() + " --eval " +
                                   (tmp / "eval").string() + " --objects 1");
   ASSERT_EQ(ev.code, 0) << ev.err;
@@ -195,15 +198,15 @@ TEST(Cli, VisDrawsChosenImages) {
                ReadFileText(tmp / "plain/synth_icmi-test_000001_000002.png"));
   // An image that is not a target image: one error line, exit 2.
   const RunResult bad =
-      RunBopeval("vis --datasets-path " + kDev.string() + " --results " + kCsv.string() +
-                 " --scene 1 --images 999 --out " + (tmp / "bad").string());
+      RunBopeval("vis --datasets-path " + kGoldenDev.string() + " --results " +
+                 kGoldenCsv.string() + " --scene 1 --images 999 --out " + (tmp / "bad").string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_EQ(bad.err,
             "bopeval: error: --images: scene 1 image 999 is not among the dataset's "
             "target images (test_targets_bop19.json)\n");
   EXPECT_FALSE(fs::exists(tmp / "bad"));
-  const RunResult ids = RunBopeval("vis --datasets-path " + kDev.string() + " --results " +
-                                   kCsv.string() + " --scene 1 --images 0,x");
+  const RunResult ids = RunBopeval("vis --datasets-path " + kGoldenDev.string() + " --results " +
+                                   kGoldenCsv.string() + " --scene 1 --images 0,x");
   EXPECT_EQ(ids.code, 2);
   EXPECT_EQ(ids.err, "bopeval: error: --images: 'x' is not an integer\n");
 }
@@ -229,14 +232,14 @@ TEST(Cli, BadCsvRows) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.line);
     const fs::path csv = CsvWithLine(d, 2, c.line);
-    ExpectBadInput(EvalArgs(kDev, csv), d / "out", c.what);
+    ExpectBadInput(EvalArgs(kGoldenDev, csv), d / "out", c.what);
   }
 }
 
 TEST(Cli, OptionValuesAreChecked) {
   const TempDir tmp = Fresh("options");
   const fs::path d = tmp.path();
-  const std::string eval = EvalArgs(kDev, kCsv);
+  const std::string eval = EvalArgs(kGoldenDev, kGoldenCsv);
   ExpectBadInput(eval + " --sym-obj-ids a,b", d,
                  "bopeval: error: --sym-obj-ids: 'a' is not an integer");
   ExpectBadInput(eval + " --sym-obj-ids 99999999999", d,
@@ -250,10 +253,11 @@ TEST(Cli, OptionValuesAreChecked) {
   ExpectBadInput(eval + " --max-sym-disc-step 1e-9", d,
                  "bopeval: error: --max-sym-disc-step: 1e-09 rad gives ceil(pi / step) = "
                  "3141592654 samples");
-  ExpectBadInput("paper --datasets-path " + kDev.string() + " --results " + kCsv.string() +
-                     " --sym-obj-ids 1,b",
+  ExpectBadInput("paper --datasets-path " + kGoldenDev.string() + " --results " +
+                     kGoldenCsv.string() + " --sym-obj-ids 1,b",
                  d, "bopeval: error: --sym-obj-ids: 'b' is not an integer");
-  ExpectBadInput("bop24 --datasets-path " + kDev.string() + " --results " + kCsv.string() +
+  ExpectBadInput("bop24 --datasets-path " + kGoldenDev.string() + " --results " +
+                     kGoldenCsv.string() +
                      " --targets-filename test_targets_bop19.json --obj-ids ,z",
                  d, "bopeval: error: --obj-ids: 'z' is not an integer");
 }
@@ -263,7 +267,8 @@ TEST(Cli, UnwritableOutputIsAUserError) {
   const fs::path file = tmp / "a_file";
   WriteFileAtomic(file, "x");
   // --out names a file: the output folder cannot be made under it.
-  const RunResult r = RunBopeval(EvalArgs(kDev, kCsv) + " --quiet --out " + file.string());
+  const RunResult r =
+      RunBopeval(EvalArgs(kGoldenDev, kGoldenCsv) + " --quiet --out " + file.string());
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(r.err.rfind("bopeval: error: " + file.string(), 0), 0u) << r.err;
   EXPECT_EQ(CountLines(r.err), 1) << r.err;
@@ -275,9 +280,9 @@ TEST(Cli, RunRefusesASplitThatLeavesTheFolder) {
   const TempDir tmp = Fresh("run_split");
   fs::create_directories(tmp / "work");
   const std::string run = "cd " + (tmp / "work").string() + " && " + BOPEVAL_BINARY +
-                          " run --runner csv --quiet --datasets-path " + kDev.string() +
-                          " --dataset icmi --detections " + kCsv.string() + " --model " +
-                          kCsv.string();
+                          " run --runner csv --quiet --datasets-path " + kGoldenDev.string() +
+                          " --dataset icmi --detections " + kGoldenCsv.string() + " --model " +
+                          kGoldenCsv.string();
   RunResult r = test_support::RunCommand(run + " --split ../escaped");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(r.err,
@@ -296,13 +301,14 @@ TEST(Cli, RunRefusesASplitThatLeavesTheFolder) {
 // CLI11's usage errors (a required option missing, a folder where a file is expected) are one
 // line in bopeval's format, exit 2, like every other error (they were two lines without it).
 TEST(Cli, UsageErrorsAreOneLine) {
-  RunResult r = RunBopeval("eval --datasets-path " + kDev.string());
+  RunResult r = RunBopeval("eval --datasets-path " + kGoldenDev.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "bopeval: error: --results is required (see --help)\n");
-  r = RunBopeval("eval --datasets-path " + kDev.string() + " --results " + kDev.string());
+  r = RunBopeval("eval --datasets-path " + kGoldenDev.string() + " --results " +
+                 kGoldenDev.string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "bopeval: error: --results: File is actually a directory: " + kDev.string() +
-                       " (see --help)\n");
+  EXPECT_EQ(r.err, "bopeval: error: --results: File is actually a directory: " +
+                       kGoldenDev.string() + " (see --help)\n");
   r = RunBopeval("ablate");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "bopeval: error: config is required (see --help)\n");
@@ -320,9 +326,9 @@ TEST(Cli, ResultsWithoutEstimatesAreRefused) {
     const fs::path csv = tmp / "empty_icmi-test.csv";
     WriteFileAtomic(csv, text);
     for (const std::string& cmd :
-         {EvalArgs(kDev, csv),
-          "paper --datasets-path " + kDev.string() + " --results " + csv.string(),
-          "bop24 --datasets-path " + kDev.string() + " --results " + csv.string() +
+         {EvalArgs(kGoldenDev, csv),
+          "paper --datasets-path " + kGoldenDev.string() + " --results " + csv.string(),
+          "bop24 --datasets-path " + kGoldenDev.string() + " --results " + csv.string() +
               " --targets-filename test_targets_bop19.json"}) {
       SCOPED_TRACE(cmd + " / " + std::to_string(text.size()) + " bytes");
       const RunResult r = RunBopeval(cmd + " --quiet --out " + (tmp / "out").string());
@@ -341,7 +347,7 @@ TEST(Cli, MissingAndMalformedFiles) {
   const TempDir tmp = Fresh("missing");
   const fs::path& d = tmp.path();
   {
-    const RunResult r = RunBopeval(EvalArgs(kDev, d / "nope_icmi-test.csv") + " --quiet");
+    const RunResult r = RunBopeval(EvalArgs(kGoldenDev, d / "nope_icmi-test.csv") + " --quiet");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("nope_icmi-test.csv"), std::string::npos) << r.err;
   }
@@ -354,7 +360,7 @@ TEST(Cli, MissingAndMalformedFiles) {
     ASSERT_NE(at, std::string::npos);
     text = text.substr(0, at) + std::string(1, '{') + text.substr(at);
     std::ofstream(gt) << text;
-    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "000002/scene_gt.json:");
+    ExpectBadInput(EvalArgs(ds, kGoldenCsv), ds / "out", "000002/scene_gt.json:");
   }
   {  // PLY without faces
     const TempDir ds_dir = CopyDataset("noface");
@@ -362,18 +368,18 @@ TEST(Cli, MissingAndMalformedFiles) {
     std::ofstream(ds / "icmi/models_eval/obj_000003.ply")
         << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
            "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
-    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "obj_000003.ply");
+    ExpectBadInput(EvalArgs(ds, kGoldenCsv), ds / "out", "obj_000003.ply");
   }
   {  // missing models_info.json
     const TempDir ds_dir = CopyDataset("noinfo");
     const fs::path& ds = ds_dir.path();
     fs::remove(ds / "icmi/models_eval/models_info.json");
-    ExpectBadInput(EvalArgs(ds, kCsv), ds / "out", "models_info.json");
+    ExpectBadInput(EvalArgs(ds, kGoldenCsv), ds / "out", "models_info.json");
   }
   {  // wrong result file name
     const fs::path csv = d / "results.csv";
-    fs::copy_file(kCsv, csv);
-    ExpectBadInput(EvalArgs(kDev, csv), d / "out", "METHOD_DATASET-SPLIT");
+    fs::copy_file(kGoldenCsv, csv);
+    ExpectBadInput(EvalArgs(kGoldenDev, csv), d / "out", "METHOD_DATASET-SPLIT");
   }
 }
 
@@ -387,7 +393,8 @@ std::map<std::string, std::string> TreeBytes(const fs::path& root) {
 TEST(Cli, SameBytesForOneAndTwoThreads) {
   const TempDir tmp = Fresh("threads");
   const fs::path& d = tmp.path();
-  const std::string args = EvalArgs(kDev, kCsv, "vsd,mssd,mspd,ad,add,adi") + " --quiet";
+  const std::string args =
+      EvalArgs(kGoldenDev, kGoldenCsv, "vsd,mssd,mspd,ad,add,adi") + " --quiet";
   ASSERT_EQ(RunBopeval(args + " --threads 1 --out " + (d / "t1").string()).code, 0);
   ASSERT_EQ(RunBopeval(args + " --threads 2 --out " + (d / "t2").string()).code, 0);
   const auto a = TreeBytes(d / "t1"), b = TreeBytes(d / "t2");
@@ -398,12 +405,13 @@ TEST(Cli, SameBytesForOneAndTwoThreads) {
 TEST(Cli, ScoresOnBopToolkitTree) {
   const TempDir tmp = Fresh("scores");
   const fs::path& d = tmp.path();
-  fs::copy(kDev / "reference/synth_icmi-test", d / "synth_icmi-test", fs::copy_options::recursive);
-  const RunResult r = RunBopeval("scores --quiet --datasets-path " + kDev.string() +
+  fs::copy(kGoldenDev / "reference/synth_icmi-test", d / "synth_icmi-test",
+           fs::copy_options::recursive);
+  const RunResult r = RunBopeval("scores --quiet --datasets-path " + kGoldenDev.string() +
                                  " --result-dir " + (d / "synth_icmi-test").string() +
-                                 " --results " + kCsv.string() + " --errors mssd,mspd");
+                                 " --results " + kGoldenCsv.string() + " --errors mssd,mspd");
   ASSERT_EQ(r.code, 0) << r.err;
-  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/scores_bop19.json");
   const Json mine = LoadJsonFile(d / "synth_icmi-test/scores_bop19.json");
   EXPECT_EQ(mine["bop19_average_recall_mssd"], ref["bop19_average_recall_mssd"]);
   EXPECT_EQ(mine["bop19_average_recall_mspd"], ref["bop19_average_recall_mspd"]);
@@ -429,14 +437,14 @@ TEST(Cli, GtInfoLeavesNothingOnBadInput) {
 TEST(Cli, GtInfoMatchesBopToolkitScripts) {
   const TempDir tmp = Fresh("gtinfo");
   const fs::path& d = tmp.path();
-  const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kDev.string() +
+  const RunResult r = RunBopeval("gt-info --quiet --datasets-path " + kGoldenDev.string() +
                                  " --dataset icmi --out " + d.string());
   ASSERT_EQ(r.code, 0) << r.err;
   int n = 0;
   double max_dv = 0.0, max_rel = 0.0;
   for (int scene = 1; scene <= 4; ++scene) {
     const std::string sc = fmt::format("{:06d}", scene);
-    const Json ref = LoadJsonFile(kDev / "icmi/test" / sc / "scene_gt_info.json");
+    const Json ref = LoadJsonFile(kGoldenDev / "icmi/test" / sc / "scene_gt_info.json");
     const Json mine = LoadJsonFile(d / "icmi/test" / sc / "scene_gt_info.json");
     ASSERT_EQ(mine.size(), ref.size());
     for (auto it = ref.begin(); it != ref.end(); ++it) {

@@ -11,7 +11,7 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kCoco = fs::path(BOPEVAL_TEST_DATA) / "coco";
+using test_support::kCocoData;
 
 test_support::CommandResult Coco(const std::string& args) {
   return test_support::RunCommand(std::string(BOPEVAL_BINARY) + " coco " + args);
@@ -19,7 +19,7 @@ test_support::CommandResult Coco(const std::string& args) {
 
 TEST(CocoCommand, WritesEvalBop22CocoScoresFile) {
   const test_support::TempDir tmp("coco_cli");
-  const fs::path ds = kCoco / "crowd_case";
+  const fs::path ds = kCocoData / "crowd_case";
   for (const std::string type : {"bbox", "segm"}) {
     const auto r = Coco("--datasets-path " + ds.string() + " --results " +
                         (ds / "results/hand_synth-test.json").string() +
@@ -33,7 +33,7 @@ TEST(CocoCommand, WritesEvalBop22CocoScoresFile) {
 
 TEST(CocoCommand, BadResultsOneLineExit2NothingWritten) {
   const test_support::TempDir tmp("coco_cli_bad");
-  const fs::path ds = kCoco / "crowd_case";
+  const fs::path ds = kCocoData / "crowd_case";
   const fs::path bad = tmp / "hand_synth-test.json";
   std::ofstream(bad) << R"([{"scene_id": 1, "image_id": 0, "category_id": 7, "score": 0.5,
     "bbox": [1, 2, 3, 4]}, {"scene_id": 1}])";

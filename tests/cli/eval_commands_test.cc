@@ -14,15 +14,15 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
-const fs::path kSlice = kData / "ycbv_slice";
-const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
+using test_support::kTestData;
+using test_support::kYcbvSlice;
+using test_support::kYcbvSliceCsv;
 
 using test_support::TempDir;
 
 // The slice's CSV plus one row of object 2 (not in the slice): METHOD_ycbv-test.csv in `dir`.
 fs::path CsvWithOtherObject(const fs::path& dir) {
-  std::string text = ReadFileText(kSliceCsv);
+  std::string text = ReadFileText(kYcbvSliceCsv);
   const size_t last = text.rfind('\n', text.size() - 2) + 1;
   std::string row = text.substr(last);
   row.replace(row.find(",1,"), 3, ",2,");
@@ -61,8 +61,8 @@ class BopPathEnv {  // sets $BOP_PATH for the scope, restores it after
 TEST(EvalCommand, ObjIdsScoresThePartialYcbvSlice) {
   const BopPathEnv env(nullptr);
   const TempDir tmp("cli_eval_slice");
-  std::vector<std::string> args = SliceEval(kSliceCsv, tmp / "eval");
-  args.insert(args.begin() + 1, {"--datasets-path", kSlice.string()});
+  std::vector<std::string> args = SliceEval(kYcbvSliceCsv, tmp / "eval");
+  args.insert(args.begin() + 1, {"--datasets-path", kYcbvSlice.string()});
   testing::internal::CaptureStdout();
   ASSERT_EQ(BopevalMain(args), 0);
   testing::internal::GetCapturedStdout();
@@ -85,7 +85,7 @@ TEST(EvalCommand, SkipOtherObjectsDropsRowsOfObjectsNotInTheList) {
   const TempDir tmp("cli_eval_skip");
   const fs::path csv = CsvWithOtherObject(tmp.path());
   std::vector<std::string> args = SliceEval(csv, tmp / "eval");
-  args.insert(args.begin() + 1, {"--datasets-path", kSlice.string()});
+  args.insert(args.begin() + 1, {"--datasets-path", kYcbvSlice.string()});
   testing::internal::CaptureStderr();
   EXPECT_EQ(BopevalMain(args), 2);
   std::string err = testing::internal::GetCapturedStderr();
@@ -108,23 +108,23 @@ TEST(EvalCommand, SkipOtherObjectsDropsRowsOfObjectsNotInTheList) {
 TEST(EvalCommand, BopPathIsTheDefaultDatasetsPath) {
   const TempDir tmp("cli_eval_env");
   {
-    const BopPathEnv env(kSlice.c_str());
+    const BopPathEnv env(kYcbvSlice.c_str());
     testing::internal::CaptureStdout();
-    ASSERT_EQ(BopevalMain(SliceEval(kSliceCsv, tmp / "eval")), 0);
+    ASSERT_EQ(BopevalMain(SliceEval(kYcbvSliceCsv, tmp / "eval")), 0);
     testing::internal::GetCapturedStdout();
     EXPECT_TRUE(fs::exists(tmp / "eval/cnos-fastsammegapose_ycbv-test_slice/scores_bop19.json"));
   }
   {
     const BopPathEnv env((tmp / "missing").c_str());
     testing::internal::CaptureStderr();
-    EXPECT_EQ(BopevalMain(SliceEval(kSliceCsv, tmp / "eval2")), 2);
+    EXPECT_EQ(BopevalMain(SliceEval(kYcbvSliceCsv, tmp / "eval2")), 2);
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_NE(err.find("is not a folder (from $BOP_PATH"), std::string::npos) << err;
   }
   {
     const BopPathEnv env(nullptr);
     testing::internal::CaptureStderr();
-    EXPECT_EQ(BopevalMain(SliceEval(kSliceCsv, tmp / "eval3")), 2);
+    EXPECT_EQ(BopevalMain(SliceEval(kYcbvSliceCsv, tmp / "eval3")), 2);
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_NE(err.find("--datasets-path is required"), std::string::npos) << err;
   }

@@ -13,24 +13,23 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
-const fs::path kDev = kData / "golden/dev";
-const fs::path kSlice = kData / "ycbv_slice";
-const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
+using test_support::kGoldenDev;
+using test_support::kTestData;
+using test_support::kYcbvSlice;
+using test_support::kYcbvSliceCsv;
 
 using test_support::TempDir;
 
 // Parses and runs argv as the bopeval binary does, in-process.
-int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
 
-TEST(PaperCommands, UnknownSubcommandIsAUsageError) { EXPECT_EQ(RunCli({"other"}), 2); }
+TEST(PaperCommands, UnknownSubcommandIsAUsageError) { EXPECT_EQ(BopevalMain({"other"}), 2); }
 
 TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
   const TempDir tmp("cli_bop24");
   const fs::path& dir = tmp.path();
-  const std::string csv = kDev / "results/synth_icmi-test.csv";
-  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "--results", csv, "--out", dir / "eval",
-                    "--targets-filename", "test_targets_bop19.json", "-q"}),
+  const std::string csv = kGoldenDev / "results/synth_icmi-test.csv";
+  EXPECT_EQ(BopevalMain({"bop24", "--datasets-path", kGoldenDev, "--results", csv, "--out",
+                         dir / "eval", "--targets-filename", "test_targets_bop19.json", "-q"}),
             0);
   const fs::path rd = dir / "eval/synth_icmi-test";
   ASSERT_TRUE(fs::exists(rd / "scores_bop24.json"));
@@ -40,14 +39,14 @@ TEST(PaperCommands, Bop24FromCsvAndFromErrorTree) {
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(fs::exists(rd / "mAP_mssd.csv"));
   // The error tree again, with the CSV for the times: the same scores.
-  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "--result-dir", rd, "--results", csv,
-                    "--scores-dir", dir / "again", "--targets-filename", "test_targets_bop19.json",
-                    "-q"}),
+  EXPECT_EQ(BopevalMain({"bop24", "--datasets-path", kGoldenDev, "--result-dir", rd, "--results",
+                         csv, "--scores-dir", dir / "again", "--targets-filename",
+                         "test_targets_bop19.json", "-q"}),
             0);
   EXPECT_EQ(LoadJsonFile(dir / "again/scores_bop24.json"), j);
   // Neither --results nor --result-dir.
   testing::internal::CaptureStderr();
-  EXPECT_EQ(RunCli({"bop24", "--datasets-path", kDev, "-q"}), 2);
+  EXPECT_EQ(BopevalMain({"bop24", "--datasets-path", kGoldenDev, "-q"}), 2);
   EXPECT_NE(testing::internal::GetCapturedStderr().find("--results"), std::string::npos);
 }
 
@@ -55,10 +54,10 @@ TEST(PaperCommands, PaperWritesTheTable) {
   const TempDir tmp("cli_paper");
   const fs::path& dir = tmp.path();
   testing::internal::CaptureStdout();
-  EXPECT_EQ(
-      RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "--obj-ids",
-              "1", "--auc", "gdrnpp", "--sym-convention", "bop", "--instances", "-q"}),
-      0);
+  EXPECT_EQ(BopevalMain({"paper", "--datasets-path", kYcbvSlice, "--results", kYcbvSliceCsv,
+                         "--out", dir, "--obj-ids", "1", "--auc", "gdrnpp", "--sym-convention",
+                         "bop", "--instances", "-q"}),
+            0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("mean"), std::string::npos) << out;
   const Json j =
@@ -68,8 +67,9 @@ TEST(PaperCommands, PaperWritesTheTable) {
   EXPECT_EQ(j["settings"]["auc"].get<std::string>(), "gdrnpp");
   // Without --obj-ids the slice lacks the other 20 YCB-V objects' models_info.
   testing::internal::CaptureStderr();
-  EXPECT_EQ(
-      RunCli({"paper", "--datasets-path", kSlice, "--results", kSliceCsv, "--out", dir, "-q"}), 2);
+  EXPECT_EQ(BopevalMain({"paper", "--datasets-path", kYcbvSlice, "--results", kYcbvSliceCsv,
+                         "--out", dir, "-q"}),
+            2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("models_info.json"), std::string::npos) << err;
 }
@@ -78,10 +78,10 @@ TEST(PaperCommands, PaperOnGolden) {
   const TempDir tmp("cli_paper_golden");
   const fs::path& dir = tmp.path();
   testing::internal::CaptureStdout();
-  EXPECT_EQ(
-      RunCli({"paper", "--datasets-path", kDev, "--results", kDev / "results/synth_icmi-test.csv",
-              "--out", dir, "--sym-convention", "bop", "-q"}),
-      0);
+  EXPECT_EQ(BopevalMain({"paper", "--datasets-path", kGoldenDev, "--results",
+                         kGoldenDev / "results/synth_icmi-test.csv", "--out", dir,
+                         "--sym-convention", "bop", "-q"}),
+            0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("AUC ADD-S"), std::string::npos);
   const Json j = LoadJsonFile(dir / "synth_icmi-test/scores_paper_bopsym.json");
@@ -89,10 +89,10 @@ TEST(PaperCommands, PaperOnGolden) {
   EXPECT_EQ(j["all_instances"]["recall_add_s"].get<double>(), 0.6470588235294118);
   // The papers' convention is unknown for icmi: asked for explicitly, a one-line error, exit 2.
   testing::internal::CaptureStderr();
-  EXPECT_EQ(
-      RunCli({"paper", "--datasets-path", kDev, "--results", kDev / "results/synth_icmi-test.csv",
-              "--out", dir, "-q", "--sym-convention", "paper"}),
-      2);
+  EXPECT_EQ(BopevalMain({"paper", "--datasets-path", kGoldenDev, "--results",
+                         kGoldenDev / "results/synth_icmi-test.csv", "--out", dir, "-q",
+                         "--sym-convention", "paper"}),
+            2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE(err.find("bopeval: error:"), std::string::npos);
   EXPECT_NE(err.find("icmi"), std::string::npos);
@@ -107,7 +107,7 @@ TEST(PaperCommands, BadCsvNamesFileLineField) {
                         "1,0,5,abc,1 0 0 0 1 0 0 0 1,0 0 500,0.1\n";
   for (const char* cmd : {"bop24", "paper"}) {
     testing::internal::CaptureStderr();
-    std::vector<std::string> argv{cmd, "--datasets-path", kDev,         "--results",
+    std::vector<std::string> argv{cmd, "--datasets-path", kGoldenDev,   "--results",
                                   csv, "--out",           dir / "eval", "-q"};
     if (std::string(cmd) == "bop24") {
       argv.push_back("--targets-filename");
@@ -116,7 +116,7 @@ TEST(PaperCommands, BadCsvNamesFileLineField) {
       argv.push_back("--sym-convention");
       argv.push_back("bop");
     }
-    EXPECT_EQ(RunCli(argv), 2) << cmd;
+    EXPECT_EQ(BopevalMain(argv), 2) << cmd;
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_NE(err.find(csv.string() + ":3"), std::string::npos) << err;
     EXPECT_NE(err.find("score"), std::string::npos) << err;

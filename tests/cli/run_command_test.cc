@@ -14,23 +14,21 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
-
-int RunCli(const std::vector<std::string>& argv) { return BopevalMain(argv); }
+using test_support::kMrcnetFixture;
 
 TEST(RunCommand, MrcNetWritesBopCsv) {
   const test_support::TempDir tmp("runcmd");
   const fs::path out = tmp / "mrcnet_lmo-test.csv";
-  ASSERT_EQ(
-      RunCli({"run", "--runner", "mrcnet", "--datasets-path", (kFixture / "datasets").string(),
-              "--dataset", "lmo", "--detections", (kFixture / "detections.json").string(),
-              "--model", (kFixture / "split").string(), "--tta", "off", "--out", out.string(),
-              "--quiet"}),
-      0);
+  ASSERT_EQ(BopevalMain({"run", "--runner", "mrcnet", "--datasets-path",
+                         (kMrcnetFixture / "datasets").string(), "--dataset", "lmo", "--detections",
+                         (kMrcnetFixture / "detections.json").string(), "--model",
+                         (kMrcnetFixture / "split").string(), "--tta", "off", "--out", out.string(),
+                         "--quiet"}),
+            0);
   const auto ests = LoadResultsCsv(out);
   ASSERT_EQ(ests.size(), 2u);
   EXPECT_TRUE(CheckTimings(ests, out.string()).available);
-  const Json expected = LoadJsonFile(kFixture / "expected.json");
+  const Json expected = LoadJsonFile(kMrcnetFixture / "expected.json");
   double max_dt = 0.0;
   for (const Json& c : expected["cases"]) {
     if (c["tta"].get<bool>()) continue;
@@ -46,26 +44,26 @@ TEST(RunCommand, MrcNetWritesBopCsv) {
 }
 
 TEST(RunCommand, BadInputExitsTwo) {
-  const std::string ds = (kFixture / "datasets").string();
-  const std::string det = (kFixture / "detections.json").string();
-  EXPECT_EQ(RunCli({"run", "--runner", "nope", "--datasets-path", ds, "--dataset", "lmo",
-                    "--detections", det, "--quiet"}),
+  const std::string ds = (kMrcnetFixture / "datasets").string();
+  const std::string det = (kMrcnetFixture / "detections.json").string();
+  EXPECT_EQ(BopevalMain({"run", "--runner", "nope", "--datasets-path", ds, "--dataset", "lmo",
+                         "--detections", det, "--quiet"}),
             2);
-  EXPECT_EQ(RunCli({"run", "--runner", "mrcnet", "--datasets-path", ds, "--dataset", "lmo",
-                    "--detections", det, "--model", "/nonexistent", "--quiet"}),
+  EXPECT_EQ(BopevalMain({"run", "--runner", "mrcnet", "--datasets-path", ds, "--dataset", "lmo",
+                         "--detections", det, "--model", "/nonexistent", "--quiet"}),
             2);
-  EXPECT_EQ(RunCli({"run", "--runner", "mrcnet", "--datasets-path", ds, "--dataset", "lmo",
-                    "--detections", det, "--tta", "maybe"}),
+  EXPECT_EQ(BopevalMain({"run", "--runner", "mrcnet", "--datasets-path", ds, "--dataset", "lmo",
+                         "--detections", det, "--tta", "maybe"}),
             2);
-  EXPECT_EQ(RunCli({"run", "--runner", "csv", "--datasets-path", ds, "--dataset", "lmo",
-                    "--detections", det, "--option", "novalue", "--model", det, "--quiet"}),
+  EXPECT_EQ(BopevalMain({"run", "--runner", "csv", "--datasets-path", ds, "--dataset", "lmo",
+                         "--detections", det, "--option", "novalue", "--model", det, "--quiet"}),
             2);
 }
 
 TEST(RunCommand, EvalOptionsAreCheckedBeforeTheRunnerWritesTheCsv) {
   const test_support::TempDir tmp("runcmd_eval");
-  const std::string ds = (kFixture / "datasets").string();
-  const std::string det = (kFixture / "detections.json").string();
+  const std::string ds = (kMrcnetFixture / "datasets").string();
+  const std::string det = (kMrcnetFixture / "detections.json").string();
   for (const std::vector<std::string>& bad :
        {std::vector<std::string>{"--errors", "vsd,bogus", "--out",
                                  (tmp / "out/m_lmo-test.csv").string()},
@@ -80,14 +78,14 @@ TEST(RunCommand, EvalOptionsAreCheckedBeforeTheRunnerWritesTheCsv) {
                                      "--detections",
                                      det,
                                      "--model",
-                                     (kFixture / "split").string(),
+                                     (kMrcnetFixture / "split").string(),
                                      "--eval",
                                      "--eval-out",
                                      (tmp / "eval").string(),
                                      "--quiet"};
     args.insert(args.end(), bad.begin(), bad.end());
     testing::internal::CaptureStderr();
-    EXPECT_EQ(RunCli(args), 2);
+    EXPECT_EQ(BopevalMain(args), 2);
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_NE(err.find(bad[0] == "--errors" ? "unknown error type 'bogus'" : "results.csv"),
               std::string::npos)

@@ -16,10 +16,10 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kCoco = fs::path(BOPEVAL_TEST_DATA) / "coco";
+using test_support::kCocoData;
 
 Mask MaskOf(const Json& e) {
-  if (e.contains("file")) return LoadMask(kCoco / "synth_case" / e["file"].get<std::string>());
+  if (e.contains("file")) return LoadMask(kCocoData / "synth_case" / e["file"].get<std::string>());
   Mask m;
   m.height = static_cast<int>(e["rows"].size());
   m.width = static_cast<int>(e["rows"][0].get<std::string>().size());
@@ -29,7 +29,7 @@ Mask MaskOf(const Json& e) {
 }
 
 TEST(CocoRle, EncodeDecodeMatchPycocotoolsStrings) {
-  const Json ref = LoadJsonFile(kCoco / "rle_pycocotools.json");
+  const Json ref = LoadJsonFile(kCocoData / "rle_pycocotools.json");
   int n = 0;
   for (const auto& e : ref["masks"]) {
     const std::string counts = e["counts"].get<std::string>();

@@ -14,10 +14,10 @@
 namespace bopeval {
 namespace {
 
-const std::filesystem::path kIcmi = std::filesystem::path(BOPEVAL_TEST_DATA) / "golden/dev/icmi";
+using test_support::kGoldenIcmi;
 
 TEST(PlyModel, KeepsFileVertexOrderAndCount) {
-  const ObjectModel m = LoadPlyModel(kIcmi / "models_eval/obj_000001.ply", 1);
+  const ObjectModel m = LoadPlyModel(kGoldenIcmi / "models_eval/obj_000001.ply", 1);
   ASSERT_EQ(m.vertices.cols(), 1600);
   // First two vertex lines of the (ASCII) file, parsed to float64 as bop_toolkit does.
   EXPECT_EQ(m.vertices(0, 0), 43.0676);
@@ -84,7 +84,7 @@ TEST(PlyModel, HeaderMustMatchTheFile) {
 }
 
 TEST(ModelsInfo, ReadsSymmetries) {
-  const auto info = LoadModelsInfo(kIcmi / "models_eval/models_info.json");
+  const auto info = LoadModelsInfo(kGoldenIcmi / "models_eval/models_info.json");
   ASSERT_EQ(info.size(), 6u);
   EXPECT_DOUBLE_EQ(info.at(1).diameter, 95.43508877980886);  // the file's value
   ASSERT_EQ(info.at(1).symmetries_continuous.size(), 1u);

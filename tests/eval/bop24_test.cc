@@ -21,11 +21,11 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
-const fs::path kLmo = kData / "lmo_bop24";
+using test_support::kGoldenDev;
+using test_support::kTestData;
+using test_support::kYcbvSlice;
+const fs::path kLmo = kTestData / "lmo_bop24";
 const fs::path kLmoRef = kLmo / "bop_lmo-test";
-const fs::path kDev = kData / "golden/dev";
-const fs::path kSlice = kData / "ycbv_slice";
 
 using test_support::TempDir;
 
@@ -321,9 +321,9 @@ std::vector<Estimate> GtEstimates(const DatasetData& data) {
   return out;
 }
 
-DatasetData GoldenDev() {
+DatasetData GoldenDevNoMeshes() {
   DatasetOptions lo;
-  lo.datasets_path = kDev;
+  lo.datasets_path = kGoldenDev;
   lo.load_meshes = false;
   return LoadDatasetData("icmi", "test", "", lo);
 }
@@ -331,7 +331,7 @@ DatasetData GoldenDev() {
 TEST(RunBop24, GroundTruthCsvGivesMapOne) {
   const TempDir tmp("bop24_gt");
   const fs::path& dir = tmp.path();
-  const DatasetData data = GoldenDev();
+  const DatasetData data = GoldenDevNoMeshes();
   std::vector<Estimate> ests = GtEstimates(data);
   // An estimate of an object absent from the image's GT: dropped, never a
   // false positive (object 3 is not in scene 1 image 1's GT).
@@ -347,7 +347,7 @@ TEST(RunBop24, GroundTruthCsvGivesMapOne) {
   const fs::path csv = dir / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   Bop24Options o;
-  o.input.datasets_path = kDev;
+  o.input.datasets_path = kGoldenDev;
   o.out_dir = dir / "eval";
   o.input.targets_filename = "test_targets_bop19.json";  // used as an image list
   o.quiet = true;
@@ -386,12 +386,12 @@ TEST(RunBop24, GroundTruthCsvGivesMapOne) {
 TEST(RunBop24, CapAppliesBeforeEstIds) {
   const TempDir tmp("bop24_cap");
   const fs::path& dir = tmp.path();
-  const DatasetData data = GoldenDev();
+  const DatasetData data = GoldenDevNoMeshes();
   std::vector<Estimate> ests = GtEstimates(data);
   const fs::path csv = dir / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   Bop24Options o;
-  o.input.datasets_path = kDev;
+  o.input.datasets_path = kGoldenDev;
   o.out_dir = dir / "eval";
   o.input.targets_filename = "test_targets_bop19.json";
   o.errors = {Bop24DefaultErrors()[0]};
@@ -419,13 +419,14 @@ TEST(RunBop24, YcbvSliceSmoke) {
   const TempDir tmp("bop24_ycbv");
   const fs::path& dir = tmp.path();
   Bop24Options o;
-  o.input.datasets_path = kSlice;
+  o.input.datasets_path = kYcbvSlice;
   o.out_dir = dir;
   o.input.targets_filename = "test_targets_bop19.json";
   o.input.overrides.obj_ids = std::vector<int>{1};  // the slice has obj 1's model only
   o.errors = Bop24PoseDetrErrors();                 // mssd, mssd_mm, mspd, ad, ad_mm
   o.quiet = true;
-  const Bop24Summary s = RunBop24(kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv", o);
+  const Bop24Summary s =
+      RunBop24(kYcbvSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv", o);
   ASSERT_EQ(s.types.size(), 5u);
   for (const Bop24TypeScores& t : s.types) {
     ASSERT_EQ(t.per_threshold.size(), t.spec.type == ErrorType::kAd ? 1u : 10u);

@@ -17,7 +17,7 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kCoco = fs::path(BOPEVAL_TEST_DATA) / "coco";
+using test_support::kCocoData;
 
 struct Case {
   std::string folder, results;
@@ -27,19 +27,19 @@ struct Case {
 
 void ExpectScores(const Case& c, CocoAnnType type, bool modal = false) {
   Bop22CocoOptions o;
-  o.datasets_path = kCoco / c.folder;
-  o.results = kCoco / c.folder / "results" / c.results;
+  o.datasets_path = kCocoData / c.folder;
+  o.results = kCocoData / c.folder / "results" / c.results;
   o.ann_type = type;
   o.obj_ids = c.obj_ids;
   o.modal_bbox = modal;
   const Bop22CocoScores s = RunBop22Coco(o);
   const std::string file = s.ScoresFileName(type, modal);
-  const Json ref = LoadJsonFile(kCoco / c.folder / c.reference / file);
+  const Json ref = LoadJsonFile(kCocoData / c.folder / c.reference / file);
   for (size_t n = 0; n < s.stats.size(); ++n)
     EXPECT_NEAR(s.stats[n], ref[kCocoStatNames[n]].get<double>(), 1e-12) << kCocoStatNames[n];
   EXPECT_NEAR(s.average_time_per_image, ref["average_time_per_image"].get<double>(), 1e-12);
   // In fact the same bits: the file is bop_toolkit's byte for byte.
-  EXPECT_EQ(s.JsonText(), ReadFileText(kCoco / c.folder / c.reference / file));
+  EXPECT_EQ(s.JsonText(), ReadFileText(kCocoData / c.folder / c.reference / file));
 }
 
 const Case kSynth{"synth_case", "synth_synth-test_coco.json", {}};
@@ -66,11 +66,11 @@ TEST(CocoEval, AResultWithoutTimeGivesTimeMinusOne) {
 }
 
 TEST(CocoEval, GtFromMasksEqualsCalcGtCoco) {
-  const fs::path scenes = kCoco / "synth_case/synth/test";
+  const fs::path scenes = kCocoData / "synth_case/synth/test";
   for (int scene : {1, 2, 3}) {
     const std::string name = fmt::format("{:06d}", scene);
     const CocoGt ref =
-        LoadCocoGt(kCoco / "synth_case/reference" / ("scene_gt_coco_" + name + ".json"));
+        LoadCocoGt(kCocoData / "synth_case/reference" / ("scene_gt_coco_" + name + ".json"));
     std::vector<int> ims;
     for (const auto& im : ref.images) ims.push_back(static_cast<int>(im.id));
     const CocoGt gt =
@@ -113,7 +113,7 @@ TEST(CocoEval, NoResultsForTheTypeGivesMinusOne) {
 }
 
 TEST(CocoEval, RleIouMatchesPycocotools) {
-  const Json ref = LoadJsonFile(kCoco / "rle_pycocotools.json");
+  const Json ref = LoadJsonFile(kCocoData / "rle_pycocotools.json");
   std::map<std::string, CocoRle> by_name;
   for (const auto& e : ref["masks"])
     if (e.contains("name"))

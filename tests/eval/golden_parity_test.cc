@@ -19,15 +19,15 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kDev = fs::path(BOPEVAL_TEST_DATA) / "golden/dev";
-const fs::path kRef = kDev / "reference/synth_icmi-test";
-const fs::path kCsv = kDev / "results/synth_icmi-test.csv";
+using test_support::kGoldenCsv;
+using test_support::kGoldenDev;
+const fs::path kRef = kGoldenDev / "reference/synth_icmi-test";
 
 using test_support::TempDir;
 
 DatasetData Golden() {
   DatasetOptions lo;
-  lo.datasets_path = kDev;
+  lo.datasets_path = kGoldenDev;
   return LoadDatasetData("icmi", "test", "", lo);
 }
 
@@ -43,7 +43,7 @@ class ErrorParity : public ::testing::TestWithParam<ErrorType> {};
 
 TEST_P(ErrorParity, PerEstimateErrorsEqualBopToolkit) {
   const DatasetData data = Golden();
-  const ResultsData results = LoadResults(kCsv, data);
+  const ResultsData results = LoadResults(kGoldenCsv, data);
   const ErrorType type = GetParam();
   ErrorsOptions eo;
   eo.quiet = true;
@@ -86,14 +86,14 @@ INSTANTIATE_TEST_SUITE_P(Golden, ErrorParity,
 
 TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
   EvalOptions opt;
-  opt.input.datasets_path = kDev;
+  opt.input.datasets_path = kGoldenDev;
   const TempDir out_dir("eval");
   opt.out_dir = out_dir.path();
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
                 ErrorType::kAdi};
   opt.quiet = true;
-  const EvalSummary s = RunEval(kCsv, opt);
-  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const EvalSummary s = RunEval(kGoldenCsv, opt);
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/scores_bop19.json");
   const Json mine = LoadJsonFile(opt.out_dir / "synth_icmi-test/scores_bop19.json");
   EXPECT_EQ(mine["bop19_average_recall_mssd"].get<double>(),
             ref["bop19_average_recall_mssd"].get<double>());
@@ -101,7 +101,7 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
             ref["bop19_average_recall_mspd"].get<double>());
   EXPECT_EQ(mine["bop19_average_time_per_image"].get<double>(),
             ref["bop19_average_time_per_image"].get<double>());
-  const Json summary = LoadJsonFile(kDev / "reference/summary.json");
+  const Json summary = LoadJsonFile(kGoldenDev / "reference/summary.json");
   for (ErrorType t : opt.errors) {
     const std::string name = ErrorTypeName(t);
     const Json& rr = summary["recalls"][name]["recall"];
@@ -149,12 +149,12 @@ TEST(GoldenScores, EvalReproducesScoresAndRecalls) {
 
 TEST(GoldenScores, FullBop19WithVsd) {
   EvalOptions opt;
-  opt.input.datasets_path = kDev;
+  opt.input.datasets_path = kGoldenDev;
   const TempDir out_dir("bop19");
   opt.out_dir = out_dir.path();
   opt.quiet = true;  // default errors: vsd, mssd, mspd
-  const EvalSummary s = RunEval(kCsv, opt);
-  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const EvalSummary s = RunEval(kGoldenCsv, opt);
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/scores_bop19.json");
   const Json mine = LoadJsonFile(opt.out_dir / "synth_icmi-test/scores_bop19.json");
   ASSERT_EQ(mine.size(), 5u);
   // VSD depends on the renderer (Embree vs vispy; per-value differences up to 5.3e-4, see
@@ -197,11 +197,11 @@ TEST(GoldenScores, ScoresFromBopToolkitErrorTree) {
     }
   }
   EvalOptions opt;
-  opt.input.datasets_path = kDev;
+  opt.input.datasets_path = kGoldenDev;
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd};
-  opt.times_csv = kCsv;
+  opt.times_csv = kGoldenCsv;
   const EvalSummary s = RunScores(dir, opt);
-  const Json ref = LoadJsonFile(kDev / "reference/scores_bop19.json");
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/scores_bop19.json");
   EXPECT_EQ(s.Find(ErrorType::kMssd)->average_recall,
             ref["bop19_average_recall_mssd"].get<double>());
   EXPECT_EQ(s.Find(ErrorType::kMspd)->average_recall,
@@ -242,7 +242,7 @@ TEST(GoldenScores, GroundTruthAsEstimatesScoresOne) {
   const fs::path csv = tmp / "gt_icmi-test.csv";
   std::ofstream(csv) << ResultsCsvText(ests);
   EvalOptions opt;
-  opt.input.datasets_path = kDev;
+  opt.input.datasets_path = kGoldenDev;
   opt.out_dir = tmp / "eval";
   opt.errors = {ErrorType::kMssd, ErrorType::kMspd, ErrorType::kAd, ErrorType::kAdd,
                 ErrorType::kAdi};

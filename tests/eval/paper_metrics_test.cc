@@ -22,10 +22,10 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kData = fs::path(BOPEVAL_TEST_DATA);
-const fs::path kDev = kData / "golden/dev";
-const fs::path kSlice = kData / "ycbv_slice";
-const fs::path kSliceCsv = kSlice / "results/cnos-fastsammegapose_ycbv-test_slice.csv";
+using test_support::kGoldenDev;
+using test_support::kTestData;
+using test_support::kYcbvSlice;
+using test_support::kYcbvSliceCsv;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using test_support::TempDir;
@@ -84,18 +84,18 @@ TEST(PaperSymmetries, Conventions) {
 
 DatasetData GoldenDev() {
   DatasetOptions lo;
-  lo.datasets_path = kDev;
+  lo.datasets_path = kGoldenDev;
   return LoadDatasetData("icmi", "test", "", lo);
 }
 
 TEST(PaperMetrics, GoldenRecallAtTenthOfDiameterEqualsBopToolkit) {
   const DatasetData data = GoldenDev();
-  const ResultsData results = LoadResults(kDev / "results/synth_icmi-test.csv", data);
+  const ResultsData results = LoadResults(kGoldenDev / "results/synth_icmi-test.csv", data);
   PaperOptions o;
   o.sym_convention = SymConvention::kBop;  // bop_toolkit's "ad" uses its list (icmi: 1, 2, 6)
   o.quiet = true;
   const PaperSummary s = ComputePaperMetrics(data, results, o);
-  const Json ref = LoadJsonFile(kDev / "reference/summary.json")["recall_at_0.1d"];
+  const Json ref = LoadJsonFile(kGoldenDev / "reference/summary.json")["recall_at_0.1d"];
   EXPECT_EQ(s.all_instances.recall_add, ref["add"].get<double>());
   EXPECT_EQ(s.all_instances.recall_adds, ref["adi"].get<double>());
   EXPECT_EQ(s.all_instances.recall_add_s, ref["ad"].get<double>());
@@ -159,7 +159,7 @@ TEST(PaperMetrics, GroundTruthCsvGivesOne) {
   const fs::path csv = WriteGtCsv(GoldenDev(), dir);
   for (AucVariant v : {AucVariant::kVocap, AucVariant::kGdrnpp}) {
     PaperOptions o;
-    o.input.datasets_path = kDev;
+    o.input.datasets_path = kGoldenDev;
     o.out_dir = dir / "eval";
     o.sym_convention = SymConvention::kBop;
     o.auc = v;
@@ -190,14 +190,14 @@ TEST(PaperMetrics, GroundTruthCsvGivesOne) {
 TEST(PaperMetrics, MissingInstCountIsAnInputError) {
   const TempDir tmp("paper_bad_targets");
   const fs::path& dir = tmp.path();
-  fs::copy(kSlice, dir / "slice", fs::copy_options::recursive);
+  fs::copy(kYcbvSlice, dir / "slice", fs::copy_options::recursive);
   std::ofstream(dir / "slice/ycbv/images_only.json") << R"([{"scene_id": 48, "im_id": 1}])";
   PaperOptions o;
   o.input.datasets_path = dir / "slice";
   o.input.targets_filename = "images_only.json";
   o.input.overrides.obj_ids = std::vector<int>{1};
   o.quiet = true;
-  EXPECT_THROW(RunPaperMetrics(kSliceCsv, o), InputError);
+  EXPECT_THROW(RunPaperMetrics(kYcbvSliceCsv, o), InputError);
 }
 
 // The YCB-V slice (scene 48, images 1, 36, 47, 83, 112, object 1, MegaPose
@@ -208,15 +208,15 @@ TEST_P(YcbvSlice, EndToEnd) {
   const TempDir tmp("paper_ycbv");
   const fs::path& dir = tmp.path();
   PaperOptions o;
-  o.input.datasets_path = kSlice;
+  o.input.datasets_path = kYcbvSlice;
   o.out_dir = dir;
   // The keyframe list format (GDRNPP's ycbv_test_targets_keyframe.json rows).
-  o.input.targets_filename = (kSlice / "ycbv/ycbv_test_targets_keyframe_slice.json").string();
+  o.input.targets_filename = (kYcbvSlice / "ycbv/ycbv_test_targets_keyframe_slice.json").string();
   o.input.overrides.obj_ids = std::vector<int>{1};
   o.sym_convention = GetParam();
   o.write_instances = true;
   o.quiet = true;
-  const PaperSummary s = RunPaperMetrics(kSliceCsv, o);
+  const PaperSummary s = RunPaperMetrics(kYcbvSliceCsv, o);
   ASSERT_EQ(s.objects.size(), 1u);
   const PaperScores& r = s.objects.at(1);
   EXPECT_EQ(r.n_instances, 5);
@@ -277,7 +277,7 @@ TEST_P(YcbvSlice, EndToEnd) {
   // one estimate per image that is the mean of the fractions of errors < k cm.
   PaperOptions g = o;
   g.auc = AucVariant::kGdrnpp;
-  const PaperSummary sg = RunPaperMetrics(kSliceCsv, g);
+  const PaperSummary sg = RunPaperMetrics(kYcbvSliceCsv, g);
   std::vector<double> rec;
   for (int k = 1; k <= 10; ++k) {
     long ok = 0;

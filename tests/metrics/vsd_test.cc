@@ -18,11 +18,12 @@
 #include "dataset/scene.h"
 #include "metrics/visibility.h"
 #include "render/renderer.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
 
-const std::filesystem::path kGolden = std::filesystem::path(BOPEVAL_TEST_DATA) / "golden/dev";
+using test_support::kGoldenDev;
 
 std::string Id6(int id) {
   char buf[16];
@@ -174,14 +175,14 @@ struct Key {
 };
 
 TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
-  const auto icmi = kGolden / "icmi";
+  const auto icmi = kGoldenDev / "icmi";
   const std::vector<double> taus = BopVsdTaus();
   const char* tau_dirs[10] = {"0.050", "0.100", "0.150", "0.200", "0.250",
                               "0.300", "0.350", "0.400", "0.450", "0.500"};
   // Reference: key -> 10 values.
   std::map<Key, std::vector<double>> ref;
   for (int k = 0; k < 10; ++k) {
-    const auto dir = kGolden / "reference/synth_icmi-test" /
+    const auto dir = kGoldenDev / "reference/synth_icmi-test" /
                      (std::string("error=vsd_ntop=-1_delta=15.000_tau=") + tau_dirs[k]);
     for (int scene_id = 1; scene_id <= 4; ++scene_id) {
       const Json errs = LoadJsonFile(dir / ("errors_" + Id6(scene_id) + ".json"));
@@ -200,7 +201,7 @@ TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
   ASSERT_EQ(ref.size(), 93u);
 
   // Estimates with est_id = position among rows of the same (scene, im, obj).
-  const std::vector<Estimate> csv = LoadResultsCsv(kGolden / "results/synth_icmi-test.csv");
+  const std::vector<Estimate> csv = LoadResultsCsv(kGoldenDev / "results/synth_icmi-test.csv");
   std::map<std::tuple<int, int, int, int>, const Estimate*> ests;
   std::map<std::tuple<int, int, int>, int> counters;
   for (const Estimate& e : csv) {
@@ -282,7 +283,7 @@ TEST(Vsd, ParityWithBopToolkitOnGoldenCase) {
 }
 
 TEST(Vsd, GtPoseAsEstimateIsZeroAndFarEstimateIsOne) {
-  const auto icmi = kGolden / "icmi";
+  const auto icmi = kGoldenDev / "icmi";
   Renderer ren;
   ren.AddModel(LoadPlyModel(icmi / "models_eval/obj_000005.ply", 5));
   const auto dir = icmi / "test/000001";

@@ -153,7 +153,7 @@ TEST(ClfCeilingTranslation, BoxIou) {
 
 // ---- options
 
-const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
+using test_support::kMrcnetFixture;
 
 RunnerConfig Config(const std::string& dataset, std::map<std::string, std::string> options,
                     const fs::path& model = {}) {
@@ -197,7 +197,7 @@ TEST(ClfCeilingOptions, DefaultsAndValues) {
   EXPECT_EQ(ParseClfCeilingSettings(Config("lmo", {{"K", "576"}, {"xy_cells", "16"}})).xy_cells,
             16);
   // --model: everything from model.json.
-  const ClfCeilingSettings m = ParseClfCeilingSettings(Config("lmo", {}, kFixture / "split"));
+  const ClfCeilingSettings m = ParseClfCeilingSettings(Config("lmo", {}, kMrcnetFixture / "split"));
   EXPECT_EQ(m.num_rotation_bins, 576);
   EXPECT_EQ(m.xy_cells, 64);
   EXPECT_EQ(m.depth_range.far, 2.15);
@@ -232,13 +232,13 @@ TEST(ClfCeilingOptions, UnknownAndBadRejected) {
   ExpectBad(Config("hb", {}),
             "runner clf-ceiling: no default depth_range for dataset 'hb' (known: tless, itodd, "
             "ycbv, lmo, synth); give --option depth_range=near,far");
-  ExpectBad(Config("lmo", {{"K", "576"}}, kFixture / "split"),
+  ExpectBad(Config("lmo", {{"K", "576"}}, kMrcnetFixture / "split"),
             "runner clf-ceiling: option 'K' cannot be combined with --model (K, input_size, "
             "xy_cells, depth_bins and depth_range come from " +
-                (kFixture / "split/model.json").string() + ")");
+                (kMrcnetFixture / "split/model.json").string() + ")");
   // A model exported for another dataset.
   try {
-    ParseClfCeilingSettings(Config("ycbv", {}, kFixture / "split"));
+    ParseClfCeilingSettings(Config("ycbv", {}, kMrcnetFixture / "split"));
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "dataset");

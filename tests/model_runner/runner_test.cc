@@ -20,7 +20,7 @@ namespace bopeval {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kFixture = fs::path(BOPEVAL_TEST_DATA) / "mrcnet_fixture";
+using test_support::kMrcnetFixture;
 // The BOP'22 default CosyPose detections of LM-O without their RLE masks, gzip-compressed
 // (tests/data/lmo_detections/SOURCES.md).
 const fs::path kLmoDetectionsGz =
@@ -46,7 +46,7 @@ InputError ExpectInputError(F&& f) {
 }
 
 TEST(Detections, ReadsFixture) {
-  const auto d = LoadDetections(kFixture / "detections.json");
+  const auto d = LoadDetections(kMrcnetFixture / "detections.json");
   ASSERT_EQ(d.size(), 2u);
   EXPECT_EQ(d[0].scene_id, 2);
   EXPECT_EQ(d[0].im_id, 3);
@@ -73,7 +73,7 @@ TEST(Detections, ReadsRealLmoFile) {
   });
   EXPECT_EQ(e.field(), "[1].category_id");
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
   o.detections = file;
   o.skip_other_objects = true;
@@ -117,7 +117,7 @@ TEST(Detections, ErrorsNameFileAndField) {
 }
 
 TEST(Detections, UnknownObject) {
-  auto d = LoadDetections(kFixture / "detections.json");
+  auto d = LoadDetections(kMrcnetFixture / "detections.json");
   d[1].obj_id = 2;  // LM has 2, LM-O does not
   const InputError e = ExpectInputError([&] {
     CheckDetectionObjects(d, {1, 5, 6, 8, 9, 10, 11, 12}, "det.json", "LM-O objects");
@@ -146,9 +146,9 @@ TEST(Registry, LoadsPlugin) {
   LoadRunnerPlugin(BOPEVAL_TEST_PLUGIN, &reg);
   ASSERT_TRUE(reg.Has("constant"));
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
+  o.detections = kMrcnetFixture / "detections.json";
   o.quiet = true;
   o.tta = false;
   auto runner = reg.Create("constant");
@@ -179,9 +179,9 @@ const char* kCsv =
 TEST(CsvRunner, PassesThroughRowsOfDetectedImages) {
   const fs::path csv = Temp("pred_lmo-test.csv", kCsv);
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
+  o.detections = kMrcnetFixture / "detections.json";
   o.model = csv;
   o.quiet = true;
   CsvRunner runner;
@@ -199,9 +199,9 @@ TEST(CsvRunner, RejectsBadCsv) {
                             "scene_id,im_id,obj_id,score,R,t,time\n2,3,2,0.9,1 0 0 0 1 0 0 0 "
                             "1,10 20 800,0.5\n");
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
+  o.detections = kMrcnetFixture / "detections.json";
   o.model = csv;
   o.quiet = true;
   CsvRunner runner;
@@ -214,9 +214,9 @@ TEST(CsvRunner, RejectsBadCsv) {
 TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
   const fs::path csv = Temp("cmd_src.csv", kCsv);
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
+  o.detections = kMrcnetFixture / "detections.json";
   o.quiet = true;
   o.options["command"] = "test -f {detections} && cp " + csv.string() + " {out}";
   CommandRunner runner;
@@ -247,9 +247,9 @@ TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
 
 TEST(CommandRunner, UnknownOptionsAndTempCsvOnEveryExitPath) {
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
+  o.detections = kMrcnetFixture / "detections.json";
   o.quiet = true;
   o.options["comand"] = "true";  // a typo
   CommandRunner r1;
@@ -302,10 +302,10 @@ TEST(CommandRunner, UnknownOptionsAndTempCsvOnEveryExitPath) {
 TEST(CommandRunner, PlaceholdersInValuesAreNotSubstitutedAgain) {
   const test_support::TempDir tmp("cmd_inject");
   const fs::path det = tmp.path() / "det{model}{tta}.json";
-  fs::copy_file(kFixture / "detections.json", det);
+  fs::copy_file(kMrcnetFixture / "detections.json", det);
   const fs::path planted = tmp.path() / "planted";
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
   o.detections = det;
   o.model = ";touch " + planted.string() + ";";
@@ -326,15 +326,15 @@ TEST(Driver, MrcNetEndToEnd) {
   RegisterBuiltinRunners(&reg);
   auto runner = reg.Create("mrcnet");
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
-  o.detections = kFixture / "detections.json";
-  o.model = kFixture / "split";
+  o.detections = kMrcnetFixture / "detections.json";
+  o.model = kMrcnetFixture / "split";
   o.tta = true;
   o.quiet = true;
   const RunSummary s = RunPoseRunner(runner.get(), o);
   ASSERT_EQ(s.estimates.size(), 2u);
-  const Json expected = LoadJsonFile(kFixture / "expected.json");
+  const Json expected = LoadJsonFile(kMrcnetFixture / "expected.json");
   double max_dt = 0.0, max_dR = 0.0;
   for (const Json& c : expected["cases"]) {
     if (!c["tta"].get<bool>()) continue;
@@ -364,7 +364,7 @@ TEST(Driver, UnknownObjectAndMissingCamera) {
   const fs::path det = Temp("det_obj2.json", R"([{"scene_id": 2, "image_id": 3,
       "category_id": 2, "score": 0.5, "bbox": [1, 2, 30, 40]}])");
   RunOptions o;
-  o.datasets_path = kFixture / "datasets";
+  o.datasets_path = kMrcnetFixture / "datasets";
   o.dataset = "lmo";
   o.detections = det;
   o.quiet = true;

@@ -13,11 +13,12 @@
 
 #include "dataset/model.h"
 #include "dataset/scene.h"
+#include "tests/test_support.h"
 
 namespace bopeval {
 namespace {
 
-const std::filesystem::path kIcmi = std::filesystem::path(BOPEVAL_TEST_DATA) / "golden/dev/icmi";
+using test_support::kGoldenIcmi;
 
 Eigen::Matrix3d MakeK(double fx, double fy, double cx, double cy) {
   Eigen::Matrix3d K;
@@ -215,14 +216,14 @@ class IcmiRenderTest : public ::testing::Test {
     for (int obj_id = 1; obj_id <= 6; ++obj_id) {
       char name[32];
       std::snprintf(name, sizeof(name), "obj_%06d.ply", obj_id);
-      ren_.AddModel(LoadPlyModel(kIcmi / "models_eval" / name, obj_id));
+      ren_.AddModel(LoadPlyModel(kGoldenIcmi / "models_eval" / name, obj_id));
     }
     for (int scene_id = 1; scene_id <= 4; ++scene_id) {
       char dir[16];
       std::snprintf(dir, sizeof(dir), "%06d", scene_id);
-      const SceneGt gt = LoadSceneGt(kIcmi / "test" / dir / "scene_gt.json");
-      const SceneCamera cams = LoadSceneCamera(kIcmi / "test" / dir / "scene_camera.json");
-      const SceneGtInfo info = LoadSceneGtInfo(kIcmi / "test" / dir / "scene_gt_info.json");
+      const SceneGt gt = LoadSceneGt(kGoldenIcmi / "test" / dir / "scene_gt.json");
+      const SceneCamera cams = LoadSceneCamera(kGoldenIcmi / "test" / dir / "scene_camera.json");
+      const SceneGtInfo info = LoadSceneGtInfo(kGoldenIcmi / "test" / dir / "scene_gt_info.json");
       for (const auto& [im_id, insts] : gt) {
         for (size_t k = 0; k < insts.size(); ++k)
           poses_.push_back({insts[k], cams.at(im_id).K, info.at(im_id).at(k)});
@@ -306,8 +307,7 @@ TEST_F(IcmiRenderTest, LargeCanvasCropEqualsImageRender) {
   double max_rel = 0.0;
   int inside = 0, truncated = 0;
   for (const PosedGt& p : poses_) {
-    const DepthImage img =
-        ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH);
+    const DepthImage img = ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH);
     const DepthImage large =
         ren_.RenderDepth(p.gt.obj_id, p.gt.cam_from_model, p.K, kW, kH, 3 * kW, 3 * kH);
     ASSERT_EQ(large.width, 3 * kW);

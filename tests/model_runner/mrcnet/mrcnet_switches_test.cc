@@ -104,8 +104,8 @@ TEST_P(MrcNetStage1, EqualsRecordedClassifiedPoses) {
 
 INSTANTIATE_TEST_SUITE_P(Layouts, MrcNetStage1, ::testing::Values("split", "monolithic"));
 
-RunnerConfig FixtureConfig(const fs::path& model, bool tta,
-                           std::map<std::string, std::string> options = {}) {
+RunnerConfig SwitchesConfig(const fs::path& model, bool tta,
+                            std::map<std::string, std::string> options = {}) {
   RunnerConfig c;
   c.datasets_path = kFixture / "datasets";
   c.dataset = "lmo";
@@ -138,7 +138,7 @@ TEST(MrcNetStage1Run, RunsWithoutStage2Graphs) {
   for (bool tta : {true, false}) {
     SCOPED_TRACE(tta ? "tta on" : "tta off");
     MrcNetRunner runner;
-    runner.Configure(FixtureConfig(tmp.path(), tta, {{"stage", "1"}}));
+    runner.Configure(SwitchesConfig(tmp.path(), tta, {{"stage", "1"}}));
     const ImageResult r = runner.Run(FixtureRequest());
     ASSERT_EQ(r.estimates.size(), fx.dets.size());
     int checked = 0;
@@ -153,7 +153,7 @@ TEST(MrcNetStage1Run, RunsWithoutStage2Graphs) {
     EXPECT_EQ(checked, 2);
     // Stage 2 does need the graph.
     MrcNetRunner full;
-    EXPECT_THROW(full.Configure(FixtureConfig(tmp.path(), tta)), InputError);
+    EXPECT_THROW(full.Configure(SwitchesConfig(tmp.path(), tta)), InputError);
   }
 }
 
@@ -207,12 +207,12 @@ TEST(MrcNetPerspCorrection, ModelJsonDefaultAndOptionOverride) {
   const Fixture fx;
   {
     MrcNetRunner r;  // model.json says off
-    r.Configure(FixtureConfig(tmp.path(), false));
+    r.Configure(SwitchesConfig(tmp.path(), false));
     EXPECT_EQ(r.RunDetection(fx.image, fx.K, fx.dets[0]).crops[0].fov.cwiseAbs().maxCoeff(), 0.0);
   }
   {
     MrcNetRunner r;  // the option wins
-    r.Configure(FixtureConfig(tmp.path(), false, {{"persp_correction", "on"}}));
+    r.Configure(SwitchesConfig(tmp.path(), false, {{"persp_correction", "on"}}));
     EXPECT_GT(r.RunDetection(fx.image, fx.K, fx.dets[0]).crops[0].fov.norm(), 0.1);
   }
   ReplaceInFile(json, "\"persp_correction\": false", "\"persp_correction\": \"no\"");
@@ -230,7 +230,7 @@ TEST(MrcNetPerspCorrection, ModelJsonDefaultAndOptionOverride) {
 
 void ExpectBadOption(const std::map<std::string, std::string>& options, const std::string& what) {
   SCOPED_TRACE(what);
-  RunnerConfig c = FixtureConfig(kFixture / "split", false, options);
+  RunnerConfig c = SwitchesConfig(kFixture / "split", false, options);
   try {
     MrcNetRunner runner;
     runner.Configure(c);
@@ -256,7 +256,7 @@ TEST(MrcNetOptionsTest, UnknownKeysAndBadValuesRejected) {
   ExpectBadOption({{"backend", "cuda"}},
                   "runner mrcnet: backend must be opencv or torch, got 'cuda'");
   // Options are checked before the model folder is needed.
-  RunnerConfig no_model = FixtureConfig("", false, {{"foo", "1"}});
+  RunnerConfig no_model = SwitchesConfig("", false, {{"foo", "1"}});
   MrcNetRunner runner;
   EXPECT_THROW(runner.Configure(no_model), std::invalid_argument);
   MrcNetRunner r2;
@@ -264,21 +264,21 @@ TEST(MrcNetOptionsTest, UnknownKeysAndBadValuesRejected) {
 }
 
 TEST(MrcNetOptionsTest, ParsesValues) {
-  const MrcNetOptions d = ParseMrcNetOptions(FixtureConfig("", true));
+  const MrcNetOptions d = ParseMrcNetOptions(SwitchesConfig("", true));
   EXPECT_EQ(d.stage, 2);
   EXPECT_FALSE(d.persp_correction.has_value());
   EXPECT_TRUE(d.tta);
-  const MrcNetOptions o = ParseMrcNetOptions(FixtureConfig(
+  const MrcNetOptions o = ParseMrcNetOptions(SwitchesConfig(
       "", false, {{"stage", "1"}, {"persp_correction", "off"}, {"fov_mode", "training"}}));
   EXPECT_EQ(o.stage, 1);
   EXPECT_EQ(o.persp_correction, std::optional<bool>(false));
   EXPECT_EQ(o.fov_mode, std::optional<FovMode>(FovMode::kTraining));
   EXPECT_FALSE(o.tta);
   // Ablation configs write JSON booleans as true / false.
-  EXPECT_EQ(
-      ParseMrcNetOptions(FixtureConfig("", false, {{"persp_correction", "true"}})).persp_correction,
-      std::optional<bool>(true));
-  EXPECT_EQ(ParseMrcNetOptions(FixtureConfig("", false, {{"persp_correction", "false"}}))
+  EXPECT_EQ(ParseMrcNetOptions(SwitchesConfig("", false, {{"persp_correction", "true"}}))
+                .persp_correction,
+            std::optional<bool>(true));
+  EXPECT_EQ(ParseMrcNetOptions(SwitchesConfig("", false, {{"persp_correction", "false"}}))
                 .persp_correction,
             std::optional<bool>(false));
 }
