@@ -8,7 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBOPEVAL_BUILD_TESTS=OFF >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBOPEVAL_BUILD_TESTS=OFF -DCMAKE_UNITY_BUILD=ON \
+  -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null
 cmake --build build -j"$(nproc)" --target bopeval
 OUT=${OUT:-demo_out}
 BOPEVAL=./build/cli/bopeval

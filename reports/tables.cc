@@ -738,7 +738,11 @@ std::string EscapeMarkdown(const std::string& s) {
 }
 
 std::string MarkdownTable(const Table& t, const TableFormatOptions& opt) {
-  const auto [scale, decimals] = NumberFormat(t, opt, opt.markdown_decimals);
+  // Plain variables, not a structured binding: the cells' lambda captures them (clang 14,
+  // the sanitizer build's compiler, cannot capture bindings).
+  const std::pair<double, int> number_format = NumberFormat(t, opt, opt.markdown_decimals);
+  const double scale = number_format.first;
+  const int decimals = number_format.second;
   const auto ranks = CellRanks(t, decimals, scale);
   std::string s = "### " + EscapeMarkdown(t.title + (scale != 1.0 ? " (%)" : "")) + "\n\n";
   s += "| " + EscapeMarkdown(t.label_column.text);
@@ -790,7 +794,10 @@ std::string PlainTextTable(const Table& t, int decimals, const std::string& miss
 }
 
 std::string LatexTable(const Table& t, const TableFormatOptions& opt) {
-  const auto [scale, decimals] = NumberFormat(t, opt, opt.latex_decimals);
+  // Not a structured binding: see MarkdownTable.
+  const std::pair<double, int> number_format = NumberFormat(t, opt, opt.latex_decimals);
+  const double scale = number_format.first;
+  const int decimals = number_format.second;
   const auto ranks = CellRanks(t, decimals, scale);
   const bool wide = t.columns.size() > 8;
   std::string s = "\\begin{table}[htbp]\n  \\centering\n";

@@ -63,7 +63,10 @@ SceneSetup MakeSceneSetup(const SynthOptions& opt, int scene_id) {
   s.plane_normal = Rp * -Eigen::Vector3d::UnitZ();
   s.plane_u = Rp * Eigen::Vector3d::UnitX();
   s.plane_v = Rp * Eigen::Vector3d::UnitY();
-  s.light = Eigen::Vector3d(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.8, -0.3), -1.0).normalized();
+  // Drawn right to left in separate statements (see SynthRng::Vector3dRightToLeft).
+  const double light_y = rng.Uniform(-0.8, -0.3);
+  const double light_x = rng.Uniform(-0.5, 0.5);
+  s.light = Eigen::Vector3d(light_x, light_y, -1.0).normalized();
   return s;
 }
 
@@ -142,8 +145,10 @@ std::vector<Placed> PlaceInstances(const SynthOptions& opt, const SceneSetup& sc
         }
         c = Unproject(K, u, v, z);
       } else {
-        c = Unproject(K, rng.Uniform(0.1, 0.9) * W, rng.Uniform(0.1, 0.9) * H,
-                      rng.Uniform(520.0, 880.0));
+        const double z = rng.Uniform(520.0, 880.0);  // right to left, as Vector3dRightToLeft
+        const double v = rng.Uniform(0.1, 0.9) * H;
+        const double u = rng.Uniform(0.1, 0.9) * W;
+        c = Unproject(K, u, v, z);
       }
       ok = c.z() - obj.radius > 300.0 &&
            scene.plane_normal.dot(c - scene.plane_point) > obj.radius + 5.0;
@@ -185,21 +190,20 @@ Appearance MakeAppearance(const SynthOptions& opt, const SceneSetup& scene, size
   a.tint.assign(instances, Eigen::Vector3d::Ones());
   if (!opt.random_appearance) return a;
   SynthRng rng(StreamSeed(opt.seed, kAppearanceStream, scene_id, im_id));
-  a.light = Eigen::Vector3d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0), -rng.Uniform(0.3, 1.0))
-                .normalized();
+  a.light = rng.Vector3dRightToLeft(-1.0, 1.0, -1.0, 1.0, 0.3, 1.0);
+  a.light.z() = -a.light.z();
+  a.light.normalize();
   a.ambient = rng.Uniform(0.1, 0.45);
   a.diffuse = rng.Uniform(0.45, 0.95);
   a.specular = rng.Uniform(0.0, 0.4);
   a.checker_mm = rng.Uniform(8.0, 120.0);
-  const Eigen::Vector3d base(rng.Uniform(0.05, 0.95), rng.Uniform(0.05, 0.95),
-                             rng.Uniform(0.05, 0.95));
+  const Eigen::Vector3d base = rng.Vector3dRightToLeft(0.05, 0.95, 0.05, 0.95, 0.05, 0.95);
   const double contrast = rng.Bernoulli(0.25) ? 0.0 : rng.Uniform(0.05, 0.5);
   a.background_a = (base * (1.0 + contrast)).cwiseMin(1.0);
   a.background_b = base * (1.0 - contrast);
   for (Eigen::Vector3d& t : a.tint) {
     const double gain = rng.Uniform(0.7, 1.3);
-    t = gain *
-        Eigen::Vector3d(rng.Uniform(0.85, 1.15), rng.Uniform(0.85, 1.15), rng.Uniform(0.85, 1.15));
+    t = gain * rng.Vector3dRightToLeft(0.85, 1.15, 0.85, 1.15, 0.85, 1.15);
   }
   return a;
 }

@@ -132,8 +132,11 @@ SynthCocoFile WriteSynthCocoResults(const fs::path& datasets_path, const std::st
         const double vf = gi.at(im_id)[k].visib_fract;
         if (rng.Bernoulli(opt.miss_prob + (vf < 0.1 ? 0.4 : 0.0))) continue;
         const int shift = opt.max_shift_px;
-        const Mask p = Perturb(m, rng.UniformInt(-shift, shift), rng.UniformInt(-shift, shift),
-                               rng.UniformInt(-1, 1));
+        // Drawn right to left in separate statements (see SynthRng::Vector3dRightToLeft).
+        const int grow = rng.UniformInt(-1, 1);
+        const int dy = rng.UniformInt(-shift, shift);
+        const int dx = rng.UniformInt(-shift, shift);
+        const Mask p = Perturb(m, dx, dy, grow);
         // Scores on a 0.01 grid: ties, ordered by the file as pycocotools' stable sort does.
         int obj = insts[k].obj_id;
         if (rng.Bernoulli(opt.wrong_class_prob))

@@ -141,7 +141,10 @@ class PredictionMaker {
           FromGt(static_cast<int>(k), level2, score2, 1, false, rng);
         }
       } else if (rng.Bernoulli(opt_.low_visib_estimate_prob)) {
-        FromGt(static_cast<int>(k), rng.Choose(weights_), rng.Uniform(0.05, 0.5), 0, false, rng);
+        // Drawn right to left in separate statements (see SynthRng::Vector3dRightToLeft).
+        const double low_score = rng.Uniform(0.05, 0.5);
+        const int level = rng.Choose(weights_);
+        FromGt(static_cast<int>(k), level, low_score, 0, false, rng);
       }
     }
     std::set<int> present;
@@ -207,7 +210,8 @@ class PredictionMaker {
         t = c - R * centre_m;
       } else if (which == 1) {
         kind = "gross_far";
-        t += rng.UnitVector() * rng.Uniform(1.0, 2.5) * info.diameter;
+        const double far = rng.Uniform(1.0, 2.5);  // before the direction, in this order
+        t += rng.UnitVector() * far * info.diameter;
       } else {
         kind = "gross_flip180";
         R = R * Eigen::AngleAxisd(std::numbers::pi, rng.UnitVector()).toRotationMatrix();
@@ -223,7 +227,8 @@ class PredictionMaker {
     // Noise: a turn about the object centre and a shift of it.
     const double angle = std::abs(rng.Normal()) * rot_sigma;
     const Eigen::Matrix3d Rn = RandomTurn(rng, angle);
-    const Eigen::Vector3d shift = rng.UnitVector() * (std::abs(rng.Normal()) * trans_sigma);
+    const double shift_norm = std::abs(rng.Normal()) * trans_sigma;  // before the direction
+    const Eigen::Vector3d shift = rng.UnitVector() * shift_norm;
     const Eigen::Vector3d c = cam_from_model * centre_m;
     R = Rn * R;
     t = c + shift - R * centre_m;

@@ -95,10 +95,23 @@ class SynthRng {
   }
   double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
 
+  // (Uniform(x_lo, x_hi), Uniform(y_lo, y_hi), Uniform(z_lo, z_hi)), z drawn first, then y,
+  // then x. C++ leaves the order of function arguments unspecified; the generator's streams
+  // were fixed by GCC's order (right to left) and are drawn that way explicitly, in separate
+  // statements, so that every compiler gives the same dataset.
+  Eigen::Vector3d Vector3dRightToLeft(double x_lo, double x_hi, double y_lo, double y_hi,
+                                      double z_lo, double z_hi) {
+    const double z = Uniform(z_lo, z_hi);
+    const double y = Uniform(y_lo, y_hi);
+    const double x = Uniform(x_lo, x_hi);
+    return Eigen::Vector3d(x, y, z);
+  }
+
   // Uniform direction on the unit sphere.
   Eigen::Vector3d UnitVector() {
     while (true) {
-      const Eigen::Vector3d v(Normal(), Normal(), Normal());
+      const double z = Normal(), y = Normal(), x = Normal();  // z first: see Vector3dRightToLeft
+      const Eigen::Vector3d v(x, y, z);
       const double n = v.norm();
       if (n > 1e-9) return v / n;
     }
@@ -107,7 +120,8 @@ class SynthRng {
   // Uniformly distributed rotation (normalised Gaussian quaternion).
   Eigen::Matrix3d Rotation() {
     while (true) {
-      Eigen::Quaterniond q(Normal(), Normal(), Normal(), Normal());
+      const double z = Normal(), y = Normal(), x = Normal(), w = Normal();  // z first, as above
+      Eigen::Quaterniond q(w, x, y, z);
       const double n = q.norm();
       if (n > 1e-9) {
         q.coeffs() /= n;

@@ -11,7 +11,10 @@ function(bopeval_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE BOPEVAL_TEST_DATA="${BOPEVAL_TEST_DATA}"
                                              BOPEVAL_BINARY="$<TARGET_FILE:bopeval>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Label: the source folder under test (tests/<folder>/), e.g. ctest -L dataset.
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_FUNCTION_LIST_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(REGEX REPLACE "/.*" "" folder "${rel}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
 # One folder per source folder (tests/<folder>/ tests <folder>/), bottom to top.

@@ -1,27 +1,36 @@
 #!/usr/bin/env bash
-# Sanitizer build + fuzzing of bopeval's input readers.
-#   bash tests/dataset/run_fuzz.sh [SECONDS_PER_TARGET]   (default 10)
-# 1. Configures build-asan/ with clang, -DBOPEVAL_FUZZ=ON (ASan + UBSan incl.
-#    float-cast-overflow, no recovery) and builds the readers' unit tests and the libFuzzer
-#    harness (tests/dataset/fuzz_readers.cc).
-# 2. Runs the core, dataset and symmetry unit tests under the sanitizers (any report fails).
-# 3. Fuzzes each reader for SECONDS_PER_TARGET, seeded from tests/data, and fails on a crash,
+# Fuzzing of bopeval's input readers (libFuzzer, ASan + UBSan).
+#   bash tests/dataset/run_fuzz.sh [SECONDS_PER_TARGET [BUILD_DIR]]   (default 10, build-asan)
+# 1. Without BUILD_DIR: configures build-asan/ with clang, -DBOPEVAL_FUZZ=ON (ASan + UBSan incl.
+#    float-cast-overflow, no recovery) and builds only the harness
+#    (tests/dataset/fuzz_readers.cc). With BUILD_DIR (tests/run_sanitizers.sh passes its own),
+#    that folder's built harness is used.
+# 2. Fuzzes each reader for SECONDS_PER_TARGET, seeded from tests/data, and fails on a crash,
 #    a sanitizer report, a hang (> 10 s per input) or > 2 GB of memory. Crash inputs are kept
-#    in build-asan/fuzz-artifacts/. Prints the execs per target.
+#    in BUILD_DIR/fuzz-artifacts/. Prints the execs per target as a table.
 # A longer run, e.g. an hour per target: bash tests/dataset/run_fuzz.sh 3600
+# The unit tests under the same sanitizers: tests/run_sanitizers.sh.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SECONDS_PER_TARGET=${1:-10}
-B=build-asan
-command -v clang++ >/dev/null || { echo "run_fuzz: clang++ is missing (apt-get install clang)" >&2; exit 1; }
-cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DBOPEVAL_FUZZ=ON -DBOPEVAL_BUILD_TESTS=ON >/dev/null
-cmake --build $B -j"$(nproc)" --target fuzz_readers core_test dataset_test symmetry_test
+if (($# >= 2)); then
+  B=$2
+  [[ -x $B/tests/dataset/fuzz_readers ]] || {
+    echo "run_fuzz: $B/tests/dataset/fuzz_readers is not built (-DBOPEVAL_FUZZ=ON)" >&2
+    exit 1
+  }
+else
+  B=build-asan
+  command -v clang++ >/dev/null || {
+    echo "run_fuzz: clang++ is missing (apt-get install clang)" >&2
+    exit 1
+  }
+  cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+    -DBOPEVAL_FUZZ=ON -DBOPEVAL_BUILD_TESTS=ON >/dev/null
+  cmake --build $B -j"$(nproc)" --target fuzz_readers
+fi
 export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/dataset/lsan.supp
-for t in core dataset symmetry; do
-  "$B/tests/$t/${t}_test" --gtest_brief=1
-done
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/bopeval-fuzz-run-XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
@@ -44,6 +53,10 @@ seeds() {  # TARGET -> the seed files from tests/data
     mask_png) ls $G/test/000001/mask_visib/*.png | head -3 ;;
   esac
 }
+# The harness hands the path readers each input as a file in a private folder it removes at
+# exit; in memory (tmpfs) where the machine has one, which is 2-3x the execs of a disk.
+HARNESS_TMP=${TMPDIR:-/tmp}
+if [[ -d /dev/shm && -w /dev/shm ]]; then HARNESS_TMP=/dev/shm; fi
 printf '| reader | seconds | execs | execs/s | result |\n|---|---|---|---|---|\n'
 fail=0
 for t in results_csv json scene_gt scene_camera scene_gt_info models_info targets detections \
@@ -52,7 +65,7 @@ for t in results_csv json scene_gt scene_camera scene_gt_info models_info target
   i=0
   for f in $(seeds $t); do cp "$f" "$WORK/$t/$((i++))-$(basename "$f")"; done
   log="$WORK/$t.log"
-  if BOPEVAL_FUZZ_TARGET=$t "$B/tests/dataset/fuzz_readers" "$WORK/$t" \
+  if TMPDIR=$HARNESS_TMP BOPEVAL_FUZZ_TARGET=$t "$B/tests/dataset/fuzz_readers" "$WORK/$t" \
       -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len=262144 \
       -artifact_prefix="$ART/$t-" -print_final_stats=1 >"$log" 2>&1; then
     result=ok
