@@ -143,8 +143,9 @@ SynthCocoFile WriteSynthCocoResults(const fs::path& datasets_path, const std::st
           obj = obj_ids[rng.UniformInt(0, static_cast<int>(obj_ids.size()) - 1)];
         add(obj, Round2(std::clamp(0.35 + 0.6 * vf + 0.1 * rng.Normal(), 0.01, 1.0)), p, true);
         if (rng.Bernoulli(opt.duplicate_prob)) {
-          const Mask q = Perturb(m, rng.UniformInt(-2 * shift, 2 * shift),
-                                 rng.UniformInt(-2 * shift, 2 * shift), 0);
+          const int dy2 = rng.UniformInt(-2 * shift, 2 * shift);  // right to left, as above
+          const int dx2 = rng.UniformInt(-2 * shift, 2 * shift);
+          const Mask q = Perturb(m, dx2, dy2, 0);
           add(insts[k].obj_id, Round2(rng.Uniform(0.05, 0.5)), q, true);
           ++out.num_duplicates;
         }
@@ -158,8 +159,9 @@ SynthCocoFile WriteSynthCocoResults(const fs::path& datasets_path, const std::st
         const int x0 = rng.UniformInt(0, width - w), y0 = rng.UniformInt(0, height - h);
         for (int y = y0; y < y0 + h; ++y)
           for (int x = x0; x < x0 + w; ++x) f.data[static_cast<size_t>(y) * width + x] = 1;
-        add(obj_ids[rng.UniformInt(0, static_cast<int>(obj_ids.size()) - 1)],
-            Round2(rng.Uniform(0.05, 0.6)), f, false);
+        const double false_score = Round2(rng.Uniform(0.05, 0.6));  // right to left, as above
+        add(obj_ids[rng.UniformInt(0, static_cast<int>(obj_ids.size()) - 1)], false_score, f,
+            false);
         ++out.num_false;
       }
       for (auto& d : dets) all.push_back(std::move(d));
