@@ -3,7 +3,10 @@
 #include <nanoflann.hpp>
 
 namespace bopeval {
-namespace {
+// A named namespace, not an anonymous one: ModelNnIndex::Impl holds these types, and in a
+// unity build (where this file is included into another) GCC warns about a class with members
+// of anonymous-namespace types (-Wsubobject-linkage).
+namespace nn_index_internal {
 
 struct Cloud {
   Eigen::Matrix<double, 3, Eigen::Dynamic> pts;
@@ -20,7 +23,9 @@ struct Cloud {
 using Tree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
 
-}  // namespace
+}  // namespace nn_index_internal
+using nn_index_internal::Cloud;
+using nn_index_internal::Tree;
 
 struct ModelNnIndex::Impl {
   Cloud cloud;
