@@ -1,6 +1,7 @@
 #include "eval/bop19.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 
@@ -44,27 +45,58 @@ ErrorTypeScores NewTypeScores(ErrorType type, const std::vector<double>& taus) {
   return ts;
 }
 
-// Scores one error folder for all thresholds of its type (appended to *ts); queues the
-// matches/scores files (files: null = none).
-void ScoreErrorFolder(const ErrorFolder& folder, const DatasetData& data, const EvalOptions& opt,
-                      StagedOutput* files, ErrorTypeScores* ts) {
-  ScoresOptions so;
-  so.visib_gt_min = opt.visib_gt_min;
-  so.n_top = opt.n_top;
-  const GtValidity valid = ComputeGtValidity(data, so);
+// The scores of one error folder, one entry per threshold of its type.
+struct FolderScores {
+  std::vector<double> recalls;
+  std::vector<LocalizationScores> scores;
+};
+
+// The files ScoreErrorFolder writes for one folder: matches (when written) and scores per
+// threshold.
+size_t ScoreFileCount(const ErrorTypeScores& ts, const EvalOptions& opt) {
+  return ts.thresholds.size() * (opt.write_matches ? 2 : 1);
+}
+
+// Scores one error folder for all thresholds of its type, the thresholds in parallel; writes
+// the matches/scores files into the places first, first + 1, ... reserved in *files (files:
+// null = none).
+FolderScores ScoreErrorFolder(const ErrorFolder& folder, const DatasetData& data,
+                              const EvalOptions& opt, const GtValidity& valid,
+                              const std::vector<double>& thresholds, StagedOutput* files,
+                              size_t first) {
   const ErrorSet norm = NormalizedErrors(folder.set, data);
-  for (double th : ts->thresholds) {
+  FolderScores out;
+  out.recalls.resize(thresholds.size());
+  out.scores.resize(thresholds.size());
+  const size_t per_threshold = opt.write_matches ? 2 : 1;
+  tbb::parallel_for(size_t(0), thresholds.size(), [&](size_t k) {
+    const double th = thresholds[k];
     const std::vector<MatchRecord> matches = MatchErrors(norm, data, valid, {th}, opt.n_top);
     const LocalizationScores s = CalcLocalizationScores(matches, data, opt.n_top);
     const std::string sig = ScoreSignature(th, opt.visib_gt_min);
     if (files) {
+      size_t place = first + k * per_threshold;
       if (opt.write_matches)
-        files->Add(folder.dir / fmt::format("matches_{}.json", sig), MatchesFileText(matches));
-      files->Add(folder.dir / fmt::format("scores_{}.json", sig), ScoresFileText(s));
+        files->AddAt(place++, folder.dir / fmt::format("matches_{}.json", sig),
+                     MatchesFileText(matches));
+      files->AddAt(place, folder.dir / fmt::format("scores_{}.json", sig), ScoresFileText(s));
     }
-    ts->recalls.push_back(s.recall);
-    ts->scores.push_back(s);
-  }
+    out.recalls[k] = s.recall;
+    out.scores[k] = s;
+  });
+  return out;
+}
+
+void AppendFolderScores(FolderScores&& f, ErrorTypeScores* ts) {
+  ts->recalls.insert(ts->recalls.end(), f.recalls.begin(), f.recalls.end());
+  for (LocalizationScores& s : f.scores) ts->scores.push_back(std::move(s));
+}
+
+GtValidity ValidGt(const DatasetData& data, const EvalOptions& opt) {
+  ScoresOptions so;
+  so.visib_gt_min = opt.visib_gt_min;
+  so.n_top = opt.n_top;
+  return ComputeGtValidity(data, so);
 }
 
 // The errors of one type, with the renderer (made once, on first use) for VSD.
@@ -228,15 +260,25 @@ EvalSummary EvaluateBop19(const DatasetData& data, const ResultsData& results,
   summary.result_dir = opt.out_dir / results.name.result_name;
   summary.average_time_per_image = results.timing.average_per_image;
   std::optional<Renderer> renderer;
+  const GtValidity valid = ValidGt(data, opt);
   for (ErrorType t : opt.errors) {
     const ErrorSet set = TypeErrors(data, results, t, opt, &renderer, parts);
     const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
     ErrorTypeScores ts = NewTypeScores(t, TausOf(t));
-    for (size_t i = 0; i < FolderCount(t); ++i) {  // one folder's copy at a time
+    // The folders (VSD: one per tau) in parallel, each a copy of the records while it is
+    // scored (so as many copies as threads at most); the files keep the serial order.
+    const size_t num_folders = FolderCount(t);
+    const size_t per_folder = set.scene_order.size() + ScoreFileCount(ts, opt);
+    const size_t first = files ? files->Reserve(num_folders * per_folder) : 0;
+    std::vector<FolderScores> folder_scores(num_folders);
+    tbb::parallel_for(size_t(0), num_folders, [&](size_t i) {
       const ErrorFolder f = ErrorFolderOf(set, summary.result_dir, i, TausOf(t), delta);
-      if (files) files->Add(ErrorFolderFiles(f));
-      ScoreErrorFolder(f, data, opt, files, &ts);
-    }
+      size_t place = first + i * per_folder;
+      if (files)
+        for (const OutputFile& o : ErrorFolderFiles(f)) files->AddAt(place++, o.path, o.text);
+      folder_scores[i] = ScoreErrorFolder(f, data, opt, valid, ts.thresholds, files, place);
+    });
+    for (FolderScores& fs : folder_scores) AppendFolderScores(std::move(fs), &ts);
     ts.average_recall = NumpyMean(ts.recalls);
     summary.types.push_back(std::move(ts));
   }
@@ -270,13 +312,17 @@ EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOpti
   // bop_toolkit's eval_calc_scores.py --eval_path), in the same layout.
   summary.result_dir = opt.scores_out_dir ? *opt.scores_out_dir / name.result_name : result_dir;
   StagedOutput files(summary.result_dir);
+  const GtValidity valid = ValidGt(data, opt);
   for (ErrorType t : opt.errors) {
     const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
     ErrorTypeScores ts = NewTypeScores(t, TausOf(t));
-    for (const auto& dir : ErrorFolderPaths(result_dir, t, opt.n_top, TausOf(t), delta))
-      ScoreErrorFolder({summary.result_dir / dir.lexically_relative(result_dir),
-                        LoadErrorDir(dir, t, opt.n_top, data)},
-                       data, opt, &files, &ts);
+    for (const auto& dir : ErrorFolderPaths(result_dir, t, opt.n_top, TausOf(t), delta)) {
+      const size_t first = files.Reserve(ScoreFileCount(ts, opt));
+      AppendFolderScores(ScoreErrorFolder({summary.result_dir / dir.lexically_relative(result_dir),
+                                           LoadErrorDir(dir, t, opt.n_top, data)},
+                                          data, opt, valid, ts.thresholds, &files, first),
+                         &ts);
+    }
     ts.average_recall = NumpyMean(ts.recalls);
     summary.types.push_back(std::move(ts));
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
@@ -61,7 +62,7 @@ void StagedOutput::Cleanup() noexcept {
   made_root_ = false;
 }
 
-void StagedOutput::Add(const std::filesystem::path& path, const std::string& text) {
+void StagedOutput::MakeStaging() {
   if (staging_.empty()) {
     made_root_ = !std::filesystem::exists(root_);
     // Unique across the processes sharing root, on one machine or several (the shards of
@@ -73,8 +74,26 @@ void StagedOutput::Add(const std::filesystem::path& path, const std::string& tex
     std::filesystem::remove_all(staging_);  // left by a killed run with the same pid
     std::filesystem::create_directories(staging_);
   }
+}
+
+void StagedOutput::Add(const std::filesystem::path& path, const std::string& text) {
+  MakeStaging();
   WriteFileAtomic(staging_ / std::to_string(paths_.size()), text);
   paths_.push_back(path);
+}
+
+size_t StagedOutput::Reserve(size_t n) {
+  MakeStaging();
+  const size_t first = paths_.size();
+  paths_.resize(first + n);
+  return first;
+}
+
+void StagedOutput::AddAt(size_t index, const std::filesystem::path& path, const std::string& text) {
+  if (index >= paths_.size() || !paths_[index].empty())
+    throw std::logic_error(fmt::format("staged output: place {} is not reserved or taken", index));
+  WriteFileAtomic(staging_ / std::to_string(index), text);
+  paths_[index] = path;
 }
 
 void StagedOutput::Add(const std::vector<OutputFile>& files) {
@@ -82,6 +101,8 @@ void StagedOutput::Add(const std::vector<OutputFile>& files) {
 }
 
 void StagedOutput::Commit() {
+  for (const std::filesystem::path& p : paths_)
+    if (p.empty()) throw std::logic_error("staged output: a reserved place was never written");
   for (size_t i = 0; i < paths_.size(); ++i) {
     if (paths_[i].has_parent_path()) std::filesystem::create_directories(paths_[i].parent_path());
     std::filesystem::rename(staging_ / std::to_string(i), paths_[i]);

@@ -61,12 +61,18 @@ class StagedOutput {
   void Add(const std::filesystem::path& path, const std::string& text);
   void Add(const std::vector<OutputFile>& files);
   void Add(const OutputFile& file) { Add(file.path, file.text); }
+  // Reserves n consecutive places in the order of the files (the first one's index is
+  // returned) for AddAt, which threads may call at once for distinct indices: a parallel stage
+  // writes its files as they are made and they still keep a fixed order.
+  size_t Reserve(size_t n);
+  void AddAt(size_t index, const std::filesystem::path& path, const std::string& text);
   // Moves every staged file into place, in the order added (a later file of the same path
   // wins), and removes the staging folder.
   void Commit();
 
  private:
   void Cleanup() noexcept;
+  void MakeStaging();
   std::filesystem::path root_, staging_;
   bool made_root_ = false;
   std::vector<std::filesystem::path> paths_;
