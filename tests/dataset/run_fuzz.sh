@@ -53,10 +53,14 @@ seeds() {  # TARGET -> the seed files from tests/data
     mask_png) ls $G/test/000001/mask_visib/*.png | head -3 ;;
   esac
 }
-# The harness hands the path readers each input as a file in a private folder it removes at
-# exit; in memory (tmpfs) where the machine has one, which is 2-3x the execs of a disk.
-HARNESS_TMP=${TMPDIR:-/tmp}
-if [[ -d /dev/shm && -w /dev/shm ]]; then HARNESS_TMP=/dev/shm; fi
+# The harness hands the path readers each input as a file in a private folder; in memory
+# (tmpfs) where the machine has one, which is 2-3x the execs of a disk. That folder is inside
+# one of this script's, removed at exit also when a crash or a timeout skipped the harness's
+# own clean-up.
+HARNESS_PARENT=${TMPDIR:-/tmp}
+if [[ -d /dev/shm && -w /dev/shm ]]; then HARNESS_PARENT=/dev/shm; fi
+HARNESS_TMP=$(mktemp -d "$HARNESS_PARENT/bopeval-fuzz-files-XXXXXX")
+trap 'rm -rf "$WORK" "$HARNESS_TMP"' EXIT
 printf '| reader | seconds | execs | execs/s | result |\n|---|---|---|---|---|\n'
 fail=0
 for t in results_csv json scene_gt scene_camera scene_gt_info models_info targets detections \
