@@ -14,7 +14,8 @@ option(BOPEVAL_BUILD_TESTS "Build the unit and parity tests" ON)
 option(BOPEVAL_BUILD_BENCH "Build the benchmarks in bench/" ON)
 # A sanitizer build (clang): every target with ASan + UBSan (float-cast-overflow included,
 # no recovery: the first report fails the run), and the readers' libFuzzer harness
-# (tests/dataset/fuzz_readers.cc). tests/dataset/run_fuzz.sh configures, builds and runs it.
+# (tests/dataset/fuzz_readers.cc). tests/run_sanitizers.sh configures, builds and runs it (the
+# suite, then tests/dataset/run_fuzz.sh); .ci/test runs it on the readers' folders.
 option(BOPEVAL_FUZZ "Build with ASan+UBSan and the libFuzzer harness (clang)" OFF)
 if(BOPEVAL_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
