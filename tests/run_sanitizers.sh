@@ -37,6 +37,14 @@ fi
 export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/dataset/lsan.supp
+# LeakSanitizer stops the process's threads with ptrace; where a container forbids that, it
+# fails every process ("LeakSanitizer has encountered a fatal error"). There the leak check
+# is off, said on stderr; ASan and UBSan still run.
+probe=$("$B/tests/core/core_test" --gtest_list_tests 2>&1 >/dev/null || true)
+if grep -q "LeakSanitizer has encountered a fatal error" <<<"$probe"; then
+  echo "run_sanitizers: note: LeakSanitizer cannot run here (ptrace denied); no leak check" >&2
+  export ASAN_OPTIONS=abort_on_error=1:detect_leaks=0
+fi
 ctest --test-dir "$B" --output-on-failure --no-tests=error -j"$(nproc)" "${ctest_args[@]}"
 if ((FUZZ_SECONDS > 0)); then
   bash tests/dataset/run_fuzz.sh "$FUZZ_SECONDS" "$B"

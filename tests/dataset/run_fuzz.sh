@@ -29,7 +29,9 @@ else
     -DBOPEVAL_FUZZ=ON -DBOPEVAL_BUILD_TESTS=ON >/dev/null
   cmake --build $B -j"$(nproc)" --target fuzz_readers
 fi
-export ASAN_OPTIONS=abort_on_error=1:detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# ASAN_OPTIONS as given (run_sanitizers.sh turns the leak check off where LeakSanitizer cannot run)
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/dataset/lsan.supp
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/bopeval-fuzz-run-XXXXXX")
