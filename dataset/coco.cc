@@ -441,16 +441,8 @@ CocoGt ComputeSceneCocoGt(const std::filesystem::path& scene_dir, const std::vec
       for (auto v : visib.data) area += v != 0;
       if (area < 1) continue;
       const Mask box_mask = amodal ? LoadMask(scene_dir / "mask" / name) : visib;
-      int xmin = box_mask.width, xmax = -1, ymin = box_mask.height, ymax = -1;
-      for (int y = 0; y < box_mask.height; ++y)
-        for (int x = 0; x < box_mask.width; ++x)
-          if (box_mask.data[static_cast<size_t>(y) * box_mask.width + x]) {
-            xmin = std::min(xmin, x);
-            xmax = std::max(xmax, x);
-            ymin = std::min(ymin, y);
-            ymax = std::max(ymax, y);
-          }
-      if (xmax < 0) continue;  // empty full mask (amodal)
+      double bbox[4];
+      if (!MaskBbox(box_mask, bbox)) continue;  // empty full mask (amodal)
       CocoGtAnnotation a;
       a.id = ann_id++;
       a.image_id = im_id;
@@ -458,7 +450,7 @@ CocoGt ComputeSceneCocoGt(const std::filesystem::path& scene_dir, const std::vec
       a.iscrowd = false;
       a.ignore = info.at(im_id).size() > gt_id && info.at(im_id)[gt_id].visib_fract < 0.1;
       a.area = static_cast<double>(area);
-      a.bbox = {double(xmin), double(ymin), double(xmax - xmin + 1), double(ymax - ymin + 1)};
+      a.bbox = {bbox[0], bbox[1], bbox[2], bbox[3]};
       a.has_segm = true;
       a.segm = MaskToCocoRle(visib);
       gt.annotations.push_back(std::move(a));

@@ -313,6 +313,24 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
   return d;
 }
 
+bool MaskBbox(const Mask& m, double box[4]) {
+  int x0 = m.width, x1 = -1, y0 = m.height, y1 = -1;
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x)
+      if (m.data[static_cast<size_t>(y) * m.width + x]) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  if (x1 < 0) return false;
+  box[0] = x0;
+  box[1] = y0;
+  box[2] = x1 - x0 + 1;
+  box[3] = y1 - y0 + 1;
+  return true;
+}
+
 Mask LoadMask(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "mask image not found");

@@ -37,6 +37,9 @@ struct Mask {
   std::vector<std::uint8_t> data;
 };
 Mask LoadMask(const std::filesystem::path& path);
+// The tight box of the mask's non-zero pixels as [x, y, width, height] (COCO's and BOP's bbox
+// layout, whole pixels); false, and box untouched, when the mask has none.
+bool MaskBbox(const Mask& m, double box[4]);
 // 8-bit PNG with 0/255 values; written atomically.
 void SaveMaskPng(const std::filesystem::path& path, const Mask& mask);
 // 16-bit PNG depth: round(depth_mm / depth_scale); written atomically.

@@ -53,24 +53,6 @@ Mask Perturb(const Mask& m, int dx, int dy, int grow) {
   return o;
 }
 
-bool BoxOf(const Mask& m, double box[4]) {
-  int x0 = m.width, x1 = -1, y0 = m.height, y1 = -1;
-  for (int y = 0; y < m.height; ++y)
-    for (int x = 0; x < m.width; ++x)
-      if (m.data[static_cast<size_t>(y) * m.width + x]) {
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-  if (x1 < 0) return false;
-  box[0] = x0;
-  box[1] = y0;
-  box[2] = x1 - x0 + 1;
-  box[3] = y1 - y0 + 1;
-  return true;
-}
-
 double Round2(double v) { return std::round(v * 100.0) / 100.0; }
 double Round1(double v) { return std::round(v * 10.0) / 10.0; }
 
@@ -103,7 +85,7 @@ SynthCocoFile WriteSynthCocoResults(const fs::path& datasets_path, const std::st
       int width = 0, height = 0;
       auto add = [&](int obj_id, double score, const Mask& m, bool jitter_box) {
         double box[4];
-        if (!BoxOf(m, box)) return;
+        if (!MaskBbox(m, box)) return;
         if (jitter_box) {
           for (int k = 0; k < 2; ++k) box[k] = Round1(box[k] + rng.Normal() * 1.5);
           for (int k = 2; k < 4; ++k)
