@@ -51,11 +51,8 @@ struct FolderScores {
   std::vector<LocalizationScores> scores;
 };
 
-// The files ScoreErrorFolder writes for one folder: matches (when written) and scores per
-// threshold.
-size_t ScoreFileCount(const ErrorTypeScores& ts, const EvalOptions& opt) {
-  return ts.thresholds.size() * (opt.write_matches ? 2 : 1);
-}
+// The files ScoreErrorFolder writes per threshold: matches (when written) and scores.
+size_t FilesPerThreshold(const EvalOptions& opt) { return opt.write_matches ? 2 : 1; }
 
 // Scores one error folder for all thresholds of its type, the thresholds in parallel; writes
 // the matches/scores files into the places first, first + 1, ... reserved in *files (files:
@@ -68,7 +65,7 @@ FolderScores ScoreErrorFolder(const ErrorFolder& folder, const DatasetData& data
   FolderScores out;
   out.recalls.resize(thresholds.size());
   out.scores.resize(thresholds.size());
-  const size_t per_threshold = opt.write_matches ? 2 : 1;
+  const size_t per_threshold = FilesPerThreshold(opt);
   tbb::parallel_for(size_t(0), thresholds.size(), [&](size_t k) {
     const double th = thresholds[k];
     const std::vector<MatchRecord> matches = MatchErrors(norm, data, valid, {th}, opt.n_top);
@@ -162,6 +159,25 @@ std::vector<double> TausOf(ErrorType type) {
 // The error folders of a type: one per tau for VSD, else one.
 size_t FolderCount(ErrorType type) { return type == ErrorType::kVsd ? TausOf(type).size() : 1; }
 
+// Stages the error folders of one type's set (VSD: one per tau) in parallel, each a copy of
+// the records while it is used (so as many copies as threads at most). Folder i's places in
+// *files (files: null = none) are its error files, then extra_per_folder more for
+// then(folder, i, first place after its error files); the files keep the serial order.
+template <typename Then>
+void StageErrorFolders(const ErrorSet& set, const std::filesystem::path& result_dir, double delta,
+                       StagedOutput* files, size_t extra_per_folder, Then then) {
+  const size_t num_folders = FolderCount(set.type);
+  const size_t per_folder = set.scene_order.size() + extra_per_folder;
+  const size_t first = files ? files->Reserve(num_folders * per_folder) : 0;
+  tbb::parallel_for(size_t(0), num_folders, [&](size_t i) {
+    const ErrorFolder f = ErrorFolderOf(set, result_dir, i, TausOf(set.type), delta);
+    size_t place = first + i * per_folder;
+    if (files)
+      for (const OutputFile& o : ErrorFolderFiles(f)) files->AddAt(place++, o.path, o.text);
+    then(f, i, place);
+  });
+}
+
 }  // namespace
 
 const ErrorTypeScores* EvalSummary::Find(ErrorType t) const {
@@ -241,11 +257,9 @@ std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& result
   for (ErrorType t : opt.errors) {
     const ErrorSet set = TypeErrors(data, results, t, opt, &renderer, parts);
     const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
-    for (size_t i = 0; i < FolderCount(t); ++i) {  // one folder's copy at a time
-      const ErrorFolder f = ErrorFolderOf(set, result_dir, i, TausOf(t), delta);
-      files.Add(ErrorFolderFiles(f));
-      dirs.push_back(f.dir);
-    }
+    StageErrorFolders(set, result_dir, delta, &files, 0, [](const ErrorFolder&, size_t, size_t) {});
+    for (const auto& dir : ErrorFolderPaths(result_dir, t, set.n_top, TausOf(t), delta))
+      dirs.push_back(dir);
   }
   files.Commit();
   return dirs;
@@ -265,19 +279,12 @@ EvalSummary EvaluateBop19(const DatasetData& data, const ResultsData& results,
     const ErrorSet set = TypeErrors(data, results, t, opt, &renderer, parts);
     const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
     ErrorTypeScores ts = NewTypeScores(t, TausOf(t));
-    // The folders (VSD: one per tau) in parallel, each a copy of the records while it is
-    // scored (so as many copies as threads at most); the files keep the serial order.
-    const size_t num_folders = FolderCount(t);
-    const size_t per_folder = set.scene_order.size() + ScoreFileCount(ts, opt);
-    const size_t first = files ? files->Reserve(num_folders * per_folder) : 0;
-    std::vector<FolderScores> folder_scores(num_folders);
-    tbb::parallel_for(size_t(0), num_folders, [&](size_t i) {
-      const ErrorFolder f = ErrorFolderOf(set, summary.result_dir, i, TausOf(t), delta);
-      size_t place = first + i * per_folder;
-      if (files)
-        for (const OutputFile& o : ErrorFolderFiles(f)) files->AddAt(place++, o.path, o.text);
-      folder_scores[i] = ScoreErrorFolder(f, data, opt, valid, ts.thresholds, files, place);
-    });
+    std::vector<FolderScores> folder_scores(FolderCount(t));
+    StageErrorFolders(
+        set, summary.result_dir, delta, files, ts.thresholds.size() * FilesPerThreshold(opt),
+        [&](const ErrorFolder& f, size_t i, size_t place) {
+          folder_scores[i] = ScoreErrorFolder(f, data, opt, valid, ts.thresholds, files, place);
+        });
     for (FolderScores& fs : folder_scores) AppendFolderScores(std::move(fs), &ts);
     ts.average_recall = NumpyMean(ts.recalls);
     summary.types.push_back(std::move(ts));
@@ -317,7 +324,7 @@ EvalSummary RunScores(const std::filesystem::path& result_dir_in, const EvalOpti
     const double delta = t == ErrorType::kVsd ? ResolveVsdDelta(data, opt) : 0;
     ErrorTypeScores ts = NewTypeScores(t, TausOf(t));
     for (const auto& dir : ErrorFolderPaths(result_dir, t, opt.n_top, TausOf(t), delta)) {
-      const size_t first = files.Reserve(ScoreFileCount(ts, opt));
+      const size_t first = files.Reserve(ts.thresholds.size() * FilesPerThreshold(opt));
       AppendFolderScores(ScoreErrorFolder({summary.result_dir / dir.lexically_relative(result_dir),
                                            LoadErrorDir(dir, t, opt.n_top, data)},
                                           data, opt, valid, ts.thresholds, &files, first),
