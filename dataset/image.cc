@@ -26,6 +26,26 @@ bool HasPngSignature(const std::string& bytes) {
   return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0;
 }
 
+// "II*\0" (little-endian) or "MM\0*" (big-endian), classic TIFF and BigTIFF (43).
+bool HasTiffSignature(const std::string& bytes) {
+  if (bytes.size() < 4) return false;
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  return (b[0] == 'I' && b[1] == 'I' && (b[2] == 42 || b[2] == 43) && b[3] == 0) ||
+         (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && (b[3] == 42 || b[3] == 43));
+}
+
+// OpenCV decodes whatever format the bytes claim to be (JPEG 2000, OpenEXR, ...), each with
+// its own library and its own messages on stderr. Only the formats BOP uses get that far.
+cv::Mat DecodeWithOpenCv(const std::string& bytes, const std::string& file, int flags,
+                         const char* what) {
+  try {
+    return cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(file, 0, "", fmt::format("cannot decode {}: {}", what, e.what()));
+  }
+}
+
 void CheckDepthSize(const std::string& file, int width, int height, int expected_width,
                     int expected_height) {
   if ((expected_width > 0 && width != expected_width) ||
@@ -49,8 +69,42 @@ void CheckDepthFormat(const std::string& file, int channels, bool depth_ok, bool
                                : std::string("depth image must be 16-bit unsigned"));
 }
 
-[[noreturn]] void FailSpng(const std::string& file, int err) {
-  throw InputError(file, 0, "", fmt::format("cannot decode depth image: {}", spng_strerror(err)));
+[[noreturn]] void FailSpng(const std::string& file, int err, const char* what = "depth image") {
+  throw InputError(file, 0, "", fmt::format("cannot decode {}: {}", what, spng_strerror(err)));
+}
+
+// A whole PNG through libspng in `fmt` (SPNG_FMT_G8, RGB8 or RGBA16): libspng prints nothing,
+// where OpenCV's libpng prints "libpng error: ..." on stderr for every broken file.
+struct DecodedPng {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> bytes;
+};
+DecodedPng DecodePngAs(const std::string& bytes, const std::string& file, const char* what,
+                       int fmt_for_gray, int fmt_other) {
+  std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(0), &spng_ctx_free);
+  if (!ctx) throw std::bad_alloc();
+  spng_set_image_limits(ctx.get(), 1 << 15, 1 << 15);
+  const auto fail = [&](int err) { FailSpng(file, err, what); };
+  if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
+  spng_ihdr ihdr{};
+  if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
+  const int fmt = ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE && ihdr.bit_depth <= 8 ? fmt_for_gray
+                                                                                      : fmt_other;
+  DecodedPng out;
+  out.width = static_cast<int>(ihdr.width);
+  out.height = static_cast<int>(ihdr.height);
+  size_t size = 0;
+  if (int e = spng_decoded_image_size(ctx.get(), fmt, &size)) fail(e);
+  out.bytes.resize(size);
+  if (int e = spng_decode_image(ctx.get(), out.bytes.data(), size, fmt, 0)) fail(e);
+  if (fmt == SPNG_FMT_RGBA16) {  // to one byte per pixel: non-zero where R, G or B is
+    std::vector<std::uint8_t> any(static_cast<size_t>(out.width) * out.height);
+    const auto* px = reinterpret_cast<const std::uint16_t*>(out.bytes.data());
+    for (size_t i = 0; i < any.size(); ++i)
+      any[i] = (px[4 * i] | px[4 * i + 1] | px[4 * i + 2]) != 0;
+    out.bytes = std::move(any);
+  }
+  return out;
 }
 
 // A libspng decoder over `bytes` with the header read and checked: 16-bit single channel
@@ -282,16 +336,11 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
   const std::string bytes = ReadFileText(path);
   if (HasPngSignature(bytes))
     return DecodePngDepth(bytes, file, scale, expected_width, expected_height);
-  // Anything else (a float32 TIFF, say) through OpenCV, which throws on an empty buffer.
+  // A TIFF (float32 depth, say) through OpenCV; nothing else.
   if (bytes.empty()) throw InputError(file, 0, "", "depth image file is empty");
-  cv::Mat raw;
-  try {
-    raw = cv::imdecode(
-        cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
-        cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(file, 0, "", std::string("cannot decode depth image: ") + e.what());
-  }
+  if (!HasTiffSignature(bytes))
+    throw InputError(file, 0, "", "depth image is not a PNG or TIFF file");
+  const cv::Mat raw = DecodeWithOpenCv(bytes, file, cv::IMREAD_UNCHANGED, "depth image");
   if (raw.empty()) throw InputError(file, 0, "", "cannot decode depth image");
   CheckDepthFormat(file, raw.channels(), raw.depth() == CV_16U || raw.depth() == CV_32F,
                    raw.depth() == CV_8U);
@@ -334,15 +383,15 @@ bool MaskBbox(const Mask& m, double box[4]) {
 Mask LoadMask(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "mask image not found");
-  const cv::Mat m = cv::imread(file, cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw InputError(file, 0, "", "cannot decode mask image");
+  const std::string bytes = ReadFileText(path);
+  if (!HasPngSignature(bytes)) throw InputError(file, 0, "", "mask image is not a PNG file");
+  // 8-bit gray (what BOP writes) as is; any other PNG: non-zero where a colour channel is.
+  DecodedPng png = DecodePngAs(bytes, file, "mask image", SPNG_FMT_G8, SPNG_FMT_RGBA16);
   Mask out;
-  out.width = m.cols;
-  out.height = m.rows;
-  out.data.resize(static_cast<size_t>(m.cols) * m.rows);
-  for (int y = 0; y < m.rows; ++y)
-    for (int x = 0; x < m.cols; ++x)
-      out.data[static_cast<size_t>(y) * m.cols + x] = m.at<uint8_t>(y, x) > 0;
+  out.width = png.width;
+  out.height = png.height;
+  out.data = std::move(png.bytes);
+  for (std::uint8_t& v : out.data) v = v > 0;
   return out;
 }
 
@@ -392,21 +441,13 @@ void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
 RgbImage LoadRgbPng(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "image not found");
-  const cv::Mat m = cv::imread(file, cv::IMREAD_COLOR);
-  if (m.empty()) throw InputError(file, 0, "", "cannot decode image");
+  const std::string bytes = ReadFileText(path);
+  if (!HasPngSignature(bytes)) throw InputError(file, 0, "", "image is not a PNG file");
+  DecodedPng png = DecodePngAs(bytes, file, "image", SPNG_FMT_RGB8, SPNG_FMT_RGB8);
   RgbImage out;
-  out.width = m.cols;
-  out.height = m.rows;
-  out.data.resize(static_cast<size_t>(m.cols) * m.rows * 3);
-  for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) {
-      const cv::Vec3b v = m.at<cv::Vec3b>(y, x);
-      std::uint8_t* p = &out.data[(static_cast<size_t>(y) * m.cols + x) * 3];
-      p[0] = v[2];
-      p[1] = v[1];
-      p[2] = v[0];
-    }
-  }
+  out.width = png.width;
+  out.height = png.height;
+  out.data = std::move(png.bytes);
   return out;
 }
 

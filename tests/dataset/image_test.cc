@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
@@ -87,6 +91,88 @@ TEST(DepthImage, BrokenPngIsOneErrorAndNoDecoderMessage) {
     }
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   }
+}
+
+// OpenCV would decode any format the bytes claim (JPEG 2000 here, which prints OpenJPEG's
+// messages on stderr; found by fuzzing): a depth image is a PNG or a TIFF, a mask or an RGB
+// image a PNG, whatever else the bytes are is one error and no message.
+TEST(Images, OtherFormatsAreOneErrorAndNoDecoderMessage) {
+  const test_support::TempDir dir("image_format");
+  const std::string jp2(
+      "\0\0\0\x0cjP  \r\n\x87\n\0\0\0\x14"
+      "ftypjp2 garbage",
+      31);
+  WriteFileAtomic(dir / "x.png", jp2);
+  const std::pair<std::function<void()>, std::string> cases[] = {
+      {[&] { LoadDepthImage(dir / "x.png", 1.0); }, "depth image is not a PNG or TIFF file"},
+      {[&] { LoadMask(dir / "x.png"); }, "mask image is not a PNG file"},
+      {[&] { LoadRgbPng(dir / "x.png"); }, "image is not a PNG file"}};
+  for (const auto& [load, what] : cases) {
+    SCOPED_TRACE(what);
+    testing::internal::CaptureStderr();
+    try {
+      load();
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), (dir / "x.png").string());
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  }
+}
+
+// A broken mask or RGB PNG: one error and no "libpng error: ..." line (OpenCV's libpng printed
+// one for every such file; found by fuzzing). A 16-bit mask is read too.
+TEST(Images, BrokenMaskAndRgbPngAreOneErrorAndNoDecoderMessage) {
+  const test_support::TempDir dir("mask_broken");
+  Mask mask{6, 4, std::vector<std::uint8_t>(24, 0)};
+  mask.data[7] = mask.data[8] = 1;
+  SaveMaskPng(dir / "m.png", mask);
+  EXPECT_EQ(LoadMask(dir / "m.png").data, mask.data);
+  SaveRgbPng(dir / "rgb.png", RgbImage{2, 2, std::vector<std::uint8_t>(12, 9)});
+  EXPECT_EQ(LoadRgbPng(dir / "rgb.png").data, std::vector<std::uint8_t>(12, 9));
+  for (const char* name : {"m.png", "rgb.png"}) {
+    std::string bytes = ReadFileText(dir / name);
+    bytes[bytes.size() - 20] ^= 0x5a;  // the last data chunk's CRC no longer holds
+    WriteFileAtomic(dir / name, bytes);
+  }
+  testing::internal::CaptureStderr();
+  EXPECT_THROW(LoadMask(dir / "m.png"), InputError);
+  EXPECT_THROW(LoadRgbPng(dir / "rgb.png"), InputError);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+// A TIFF depth image still goes through OpenCV: 2x1, 16-bit, uncompressed, written by hand.
+TEST(DepthImage, ReadsSixteenBitTiff) {
+  const test_support::TempDir dir("depth_tiff");
+  std::string t("II*\0\x08\0\0\0", 8);
+  auto u16 = [&](unsigned v) { t += static_cast<char>(v & 255), t += static_cast<char>(v >> 8); };
+  auto u32 = [&](unsigned v) { u16(v & 0xffff), u16(v >> 16); };
+  const unsigned data_at = 8 + 2 + 8 * 12 + 4;
+  u16(8);
+  for (const auto& [tag, type, value] :
+       std::vector<std::tuple<unsigned, unsigned, unsigned>>{{256, 3, 2},
+                                                             {257, 3, 1},
+                                                             {258, 3, 16},
+                                                             {259, 3, 1},
+                                                             {262, 3, 1},
+                                                             {273, 4, data_at},
+                                                             {278, 3, 1},
+                                                             {279, 4, 4}}) {
+    u16(tag), u16(type), u32(1);
+    if (type == 3)
+      u16(value), u16(0);
+    else
+      u32(value);
+  }
+  u32(0);
+  u16(1000), u16(65535);
+  WriteFileAtomic(dir / "d.tif", t);
+  const DepthImage d = LoadDepthImage(dir / "d.tif", 0.1);
+  ASSERT_EQ(d.width, 2);
+  ASSERT_EQ(d.height, 1);
+  EXPECT_EQ(d.at(0, 0), 1000.0f * 0.1f);
+  EXPECT_EQ(d.at(1, 0), 65535.0f * 0.1f);
 }
 
 // 16-bit grayscale PNG written by libspng with one filter for every row (or its adaptive

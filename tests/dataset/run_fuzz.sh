@@ -50,9 +50,9 @@ seeds() {  # TARGET -> the seed files from tests/data
     models_info) echo $G/models_eval/models_info.json ;;
     targets) echo $G/test_targets_bop19.json $D/ycbv_slice/ycbv/test_targets_bop19.json ;;
     detections) echo $D/mrcnet_fixture/detections.json ;;
-    ply) echo $G/models_eval/obj_000001.ply $G/models_eval/obj_000002.ply ;;
-    depth_png) ls $G/test/000001/depth/*.png | head -2 ;;
-    mask_png) ls $G/test/000001/mask_visib/*.png | head -3 ;;
+    ply) echo $G/models_eval/obj_000002.ply $D/fuzz_seeds/tetra_*.ply ;;
+    depth_png) ls $G/test/000001/depth/*.png | head -1; echo $D/fuzz_seeds/depth_*.png ;;
+    mask_png) ls $G/test/000001/mask_visib/*.png | head -1; echo $D/fuzz_seeds/mask_8x6.png ;;
   esac
 }
 # The harness hands the path readers each input as a file in a private folder; in memory
