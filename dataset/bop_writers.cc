@@ -4,8 +4,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 #include "core/input_error.h"

@@ -9,11 +9,10 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 #include "core/input_error.h"
+#include "dataset/image_codec.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {
@@ -24,26 +23,6 @@ constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1
 
 bool HasPngSignature(const std::string& bytes) {
   return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0;
-}
-
-// "II*\0" (little-endian) or "MM\0*" (big-endian), classic TIFF and BigTIFF (43).
-bool HasTiffSignature(const std::string& bytes) {
-  if (bytes.size() < 4) return false;
-  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
-  return (b[0] == 'I' && b[1] == 'I' && (b[2] == 42 || b[2] == 43) && b[3] == 0) ||
-         (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && (b[3] == 42 || b[3] == 43));
-}
-
-// OpenCV decodes whatever format the bytes claim to be (JPEG 2000, OpenEXR, ...), each with
-// its own library and its own messages on stderr. Only the formats BOP uses get that far.
-cv::Mat DecodeWithOpenCv(const std::string& bytes, const std::string& file, int flags,
-                         const char* what) {
-  try {
-    return cv::imdecode(
-        cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), flags);
-  } catch (const cv::Exception& e) {
-    throw InputError(file, 0, "", fmt::format("cannot decode {}: {}", what, e.what()));
-  }
 }
 
 void CheckDepthSize(const std::string& file, int width, int height, int expected_width,
@@ -336,29 +315,18 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
   const std::string bytes = ReadFileText(path);
   if (HasPngSignature(bytes))
     return DecodePngDepth(bytes, file, scale, expected_width, expected_height);
-  // A TIFF (float32 depth, say) through OpenCV; nothing else.
+  // A TIFF (float32 depth, say) through libtiff; nothing else.
   if (bytes.empty()) throw InputError(file, 0, "", "depth image file is empty");
   if (!HasTiffSignature(bytes))
     throw InputError(file, 0, "", "depth image is not a PNG or TIFF file");
-  const cv::Mat raw = DecodeWithOpenCv(bytes, file, cv::IMREAD_UNCHANGED, "depth image");
-  if (raw.empty()) throw InputError(file, 0, "", "cannot decode depth image");
-  CheckDepthFormat(file, raw.channels(), raw.depth() == CV_16U || raw.depth() == CV_32F,
-                   raw.depth() == CV_8U);
-  CheckDepthSize(file, raw.cols, raw.rows, expected_width, expected_height);
+  TiffDepth raw = DecodeTiffDepth(bytes, file);
+  CheckDepthFormat(file, raw.channels, raw.sixteen_bit_uint || raw.float32, raw.eight_bit);
+  CheckDepthSize(file, raw.width, raw.height, expected_width, expected_height);
   DepthImage d;
-  d.width = raw.cols;
-  d.height = raw.rows;
-  d.data.resize(static_cast<size_t>(d.width) * d.height);
-  for (int y = 0; y < d.height; ++y) {
-    for (int x = 0; x < d.width; ++x) {
-      float v = 0;
-      if (raw.depth() == CV_16U)
-        v = static_cast<float>(raw.at<uint16_t>(y, x));
-      else
-        v = raw.at<float>(y, x);
-      d.at(x, y) = v * scale;
-    }
-  }
+  d.width = raw.width;
+  d.height = raw.height;
+  d.data = std::move(raw.values);
+  for (float& v : d.data) v *= scale;
   return d;
 }
 
@@ -395,60 +363,48 @@ Mask LoadMask(const std::filesystem::path& path) {
   return out;
 }
 
-namespace {
-void WriteEncoded(const std::filesystem::path& path, const cv::Mat& m) {
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-    throw std::runtime_error("cannot encode " + path.string());
-  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
-}
-}  // namespace
-
 void SaveMaskPng(const std::filesystem::path& path, const Mask& mask) {
-  cv::Mat m(mask.height, mask.width, CV_8U);
-  for (int y = 0; y < mask.height; ++y)
-    for (int x = 0; x < mask.width; ++x)
-      m.at<uint8_t>(y, x) = mask.data[static_cast<size_t>(y) * mask.width + x] ? 255 : 0;
-  WriteEncoded(path, m);
+  std::vector<std::uint8_t> m(mask.data.size());
+  for (size_t i = 0; i < m.size(); ++i) m[i] = mask.data[i] ? 255 : 0;
+  WriteFileAtomic(path, EncodePng(m.data(), mask.width, mask.height, 1, 8, 3));
 }
 
 void SaveDepthPng(const std::filesystem::path& path, const DepthImage& d, double depth_scale) {
-  cv::Mat m(d.height, d.width, CV_16U);
-  for (int y = 0; y < d.height; ++y)
-    for (int x = 0; x < d.width; ++x) {
-      const double v = std::round(d.at(x, y) / depth_scale);
-      m.at<uint16_t>(y, x) = static_cast<uint16_t>(std::clamp(v, 0.0, 65535.0));
-    }
-  WriteEncoded(path, m);
+  std::vector<std::uint16_t> m(d.data.size());
+  for (size_t i = 0; i < m.size(); ++i) {
+    const double v = std::round(d.data[i] / depth_scale);
+    m[i] = static_cast<std::uint16_t>(std::clamp(v, 0.0, 65535.0));
+  }
+  WriteFileAtomic(path, EncodePng(m.data(), d.width, d.height, 1, 16, 3));
 }
 
 void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
     throw std::invalid_argument("SaveRgbPng: data size does not match width x height x 3");
-  cv::Mat m(image.height, image.width, CV_8UC3);
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 0; x < image.width; ++x) {
-      const std::uint8_t* p = &image.data[(static_cast<size_t>(y) * image.width + x) * 3];
-      m.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);  // OpenCV stores BGR
-    }
-  }
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw std::runtime_error("cannot encode " + path.string());
-  WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
+  WriteFileAtomic(path, EncodePng(image.data.data(), image.width, image.height, 3, 8, 1));
 }
 
-RgbImage LoadRgbPng(const std::filesystem::path& path) {
+std::string EncodeRgbPng(const RgbImage& image) {
+  if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
+    throw std::invalid_argument("EncodeRgbPng: data size does not match width x height x 3");
+  return EncodePng(image.data.data(), image.width, image.height, 3, 8, -1);
+}
+
+RgbImage LoadRgbImage(const std::filesystem::path& path) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "image not found");
   const std::string bytes = ReadFileText(path);
-  if (!HasPngSignature(bytes)) throw InputError(file, 0, "", "image is not a PNG file");
-  DecodedPng png = DecodePngAs(bytes, file, "image", SPNG_FMT_RGB8, SPNG_FMT_RGB8);
-  RgbImage out;
-  out.width = png.width;
-  out.height = png.height;
-  out.data = std::move(png.bytes);
-  return out;
+  if (HasPngSignature(bytes)) {
+    DecodedPng png = DecodePngAs(bytes, file, "image", SPNG_FMT_RGB8, SPNG_FMT_RGB8);
+    RgbImage out;
+    out.width = png.width;
+    out.height = png.height;
+    out.data = std::move(png.bytes);
+    return out;
+  }
+  if (HasJpegSignature(bytes)) return DecodeJpegRgb(bytes, file);
+  if (HasTiffSignature(bytes)) return DecodeTiffRgb(bytes, file);
+  throw InputError(file, 0, "", "image is not a PNG, JPEG or TIFF file");
 }
 
 }  // namespace bopeval

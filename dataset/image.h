@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace bopeval {
@@ -58,6 +59,11 @@ struct RgbImage {
 };
 // PNG (zlib level 1: fast, the images are mostly smooth), written atomically.
 void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image);
-RgbImage LoadRgbPng(const std::filesystem::path& path);
+// The PNG bytes OpenCV's imencode(".png") gives with its default settings (Sub filter, zlib
+// level 1): the report's overlay images.
+std::string EncodeRgbPng(const RgbImage& image);
+// A PNG, JPEG or TIFF image as 8-bit RGB (gray as three equal channels, 16-bit PNG and TIFF
+// samples cut to their high byte). InputError, with nothing printed, for anything else.
+RgbImage LoadRgbImage(const std::filesystem::path& path);
 
 }  // namespace bopeval

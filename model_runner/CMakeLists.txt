@@ -10,7 +10,7 @@ add_library(bopeval_model_runner
 target_include_directories(bopeval_model_runner PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_model_runner
   PUBLIC bopeval_eval bopeval_dataset bopeval_symmetry bopeval_render
-  PRIVATE opencv::dnn opencv::imgproc opencv::imgcodecs opencv::core fmt::fmt TBB::tbb
+  PRIVATE opencv::dnn opencv::imgproc opencv::core fmt::fmt TBB::tbb
           ${CMAKE_DL_LIBS})
 
 # Optional libtorch backend (`--option backend=torch`, TorchScript traces written by

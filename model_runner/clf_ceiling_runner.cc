@@ -6,10 +6,10 @@
 #include <climits>
 #include <cmath>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 #include "core/input_error.h"
+#include "dataset/image.h"
 #include "model_runner/mrcnet/crop.h"
 #include "model_runner/mrcnet/mrcnet_model.h"
 #include "model_runner/runner_options.h"
@@ -151,10 +151,8 @@ std::pair<int, int> ImageFileSize(const std::filesystem::path& path) {
         return {static_cast<int>(w), static_cast<int>(hgt)};
     }
   }
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty())
-    throw InputError(path.string(), 0, "", "cannot read the image (not a PNG/TIFF/JPEG image)");
-  return {m.cols, m.rows};
+  const RgbImage m = LoadRgbImage(path);  // InputError for anything but a PNG, JPEG or TIFF
+  return {m.width, m.height};
 }
 
 double BoxIou(const std::array<double, 4>& a, const std::array<double, 4>& b) {

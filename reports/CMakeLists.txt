@@ -8,5 +8,4 @@ add_library(bopeval_reports compare.cc eval_run.cc html.cc object_names.cc overl
 target_include_directories(bopeval_reports PUBLIC ${BOPEVAL_ROOT})
 target_link_libraries(bopeval_reports
   PUBLIC bopeval_dataset
-  PRIVATE bopeval_eval bopeval_synth bopeval_render fmt::fmt PkgConfig::CAIRO opencv::imgcodecs opencv::imgproc
-          opencv::core)
+  PRIVATE bopeval_eval bopeval_synth bopeval_render fmt::fmt PkgConfig::CAIRO opencv::imgproc opencv::core)

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
@@ -227,14 +226,7 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
 
   for (const ImageScore& s : ranked) {
     const fs::path rgb_path = paths.Rgb(s.scene_id, s.im_id);
-    cv::Mat bgr = cv::imread(rgb_path.string(), cv::IMREAD_COLOR);
-    if (bgr.empty()) throw InputError(rgb_path.string(), 0, "", "missing or unreadable image");
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-    RgbImage image;
-    image.width = rgb.cols;
-    image.height = rgb.rows;
-    image.data.assign(rgb.data, rgb.data + static_cast<size_t>(3) * rgb.cols * rgb.rows);
+    RgbImage image = LoadRgbImage(rgb_path);  // InputError naming the file when unreadable
 
     const SceneData& sd = data.scenes.at(s.scene_id);
     const CameraInfo& cam = sd.camera.at(s.im_id);
@@ -319,13 +311,8 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
                                             ErrorTypeLabel(rank_type), s.score),
           0, 0, opt.label_colour);
 
-    cv::Mat bgr_out;
-    cv::cvtColor(img, bgr_out, cv::COLOR_RGB2BGR);
-    std::vector<std::uint8_t> png;
-    if (!cv::imencode(".png", bgr_out, png))
-      throw std::runtime_error("could not encode overlay PNG");
     ov.file = out_dir / fmt::format("{}_{:06d}_{:06d}.png", name.result_name, s.scene_id, s.im_id);
-    WriteFileAtomic(ov.file, std::string(png.begin(), png.end()));
+    WriteFileAtomic(ov.file, EncodeRgbPng(image));  // img drew into image's pixels
     out.push_back(std::move(ov));
   }
   return out;

@@ -5,9 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/input_error.h"
+#include "dataset/image.h"
 #include "dataset/model.h"
 #include "model_runner/mrcnet/rotation6d.h"
 #include "model_runner/mrcnet/site.h"
@@ -34,18 +34,16 @@ int ArgMax(const float* v, int n, double* max_value) {
 
 FloatImage LoadBgrImage(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw InputError(path.string(), 0, "", "image file missing");
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_COLOR);
-  if (m.empty() || m.channels() != 3)
-    throw InputError(path.string(), 0, "", "cannot read the image (not a PNG/TIFF/JPEG image)");
+  const RgbImage m = LoadRgbImage(path);  // InputError for anything but a PNG, JPEG or TIFF
   FloatImage img;
-  img.width = m.cols;
-  img.height = m.rows;
+  img.width = m.width;
+  img.height = m.height;
   img.channels = 3;
-  img.data.resize(static_cast<size_t>(m.rows) * m.cols * 3);
-  for (int r = 0; r < m.rows; ++r) {
-    const unsigned char* p = m.ptr<unsigned char>(r);
-    for (int c = 0; c < m.cols * 3; ++c)
-      img.data[static_cast<size_t>(r) * m.cols * 3 + c] = static_cast<float>(p[c]);
+  img.data.resize(m.data.size());
+  for (size_t i = 0; i < m.data.size(); i += 3) {  // RGB -> BGR, as OpenCV's imread gave it
+    img.data[i] = static_cast<float>(m.data[i + 2]);
+    img.data[i + 1] = static_cast<float>(m.data[i + 1]);
+    img.data[i + 2] = static_cast<float>(m.data[i]);
   }
   return img;
 }

@@ -8,6 +8,9 @@
 #include <cstdlib>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -106,7 +109,7 @@ TEST(Images, OtherFormatsAreOneErrorAndNoDecoderMessage) {
   const std::pair<std::function<void()>, std::string> cases[] = {
       {[&] { LoadDepthImage(dir / "x.png", 1.0); }, "depth image is not a PNG or TIFF file"},
       {[&] { LoadMask(dir / "x.png"); }, "mask image is not a PNG file"},
-      {[&] { LoadRgbPng(dir / "x.png"); }, "image is not a PNG file"}};
+      {[&] { LoadRgbImage(dir / "x.png"); }, "image is not a PNG, JPEG or TIFF file"}};
   for (const auto& [load, what] : cases) {
     SCOPED_TRACE(what);
     testing::internal::CaptureStderr();
@@ -130,7 +133,7 @@ TEST(Images, BrokenMaskAndRgbPngAreOneErrorAndNoDecoderMessage) {
   SaveMaskPng(dir / "m.png", mask);
   EXPECT_EQ(LoadMask(dir / "m.png").data, mask.data);
   SaveRgbPng(dir / "rgb.png", RgbImage{2, 2, std::vector<std::uint8_t>(12, 9)});
-  EXPECT_EQ(LoadRgbPng(dir / "rgb.png").data, std::vector<std::uint8_t>(12, 9));
+  EXPECT_EQ(LoadRgbImage(dir / "rgb.png").data, std::vector<std::uint8_t>(12, 9));
   for (const char* name : {"m.png", "rgb.png"}) {
     std::string bytes = ReadFileText(dir / name);
     bytes[bytes.size() - 20] ^= 0x5a;  // the last data chunk's CRC no longer holds
@@ -138,11 +141,83 @@ TEST(Images, BrokenMaskAndRgbPngAreOneErrorAndNoDecoderMessage) {
   }
   testing::internal::CaptureStderr();
   EXPECT_THROW(LoadMask(dir / "m.png"), InputError);
-  EXPECT_THROW(LoadRgbPng(dir / "rgb.png"), InputError);
+  EXPECT_THROW(LoadRgbImage(dir / "rgb.png"), InputError);
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
 }
 
-// A TIFF depth image still goes through OpenCV: 2x1, 16-bit, uncompressed, written by hand.
+// bopeval reads images without OpenCV's imgcodecs (it loaded ~120 shared libraries at every
+// start). What it reads must be what cv::imread(IMREAD_COLOR) read, as RGB: PNG (RGB, gray,
+// 16-bit, palette-free), JPEG (colour, gray) and TIFF (RGB, gray), written here by OpenCV.
+TEST(Images, RgbImagesReadAsOpenCvReadThem) {
+  const test_support::TempDir dir("rgb_formats");
+  cv::Mat colour(37, 53, CV_8UC3), gray(37, 53, CV_8UC1), gray16(37, 53, CV_16UC1),
+      colour16(37, 53, CV_16UC3);
+  cv::RNG rng(7);
+  rng.fill(colour, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(gray, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(gray16, cv::RNG::UNIFORM, 0, 65536);
+  rng.fill(colour16, cv::RNG::UNIFORM, 0, 65536);
+  const std::vector<std::pair<std::string, const cv::Mat*>> files = {
+      {"c.png", &colour}, {"g.png", &gray}, {"g16.png", &gray16}, {"c16.png", &colour16},
+      {"c.jpg", &colour}, {"g.jpg", &gray}, {"c.tif", &colour},   {"g.tif", &gray}};
+  for (const auto& [name, mat] : files) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(cv::imwrite((dir / name).string(), *mat));
+    const cv::Mat ref = cv::imread((dir / name).string(), cv::IMREAD_COLOR);  // BGR
+    const RgbImage img = LoadRgbImage(dir / name);
+    ASSERT_EQ(img.width, ref.cols);
+    ASSERT_EQ(img.height, ref.rows);
+    long differing = 0;
+    for (int y = 0; y < ref.rows; ++y)
+      for (int x = 0; x < ref.cols; ++x)
+        for (int c = 0; c < 3; ++c) differing += img.at(x, y)[c] != ref.at<cv::Vec3b>(y, x)[2 - c];
+    EXPECT_EQ(differing, 0);
+  }
+  // And a broken JPEG or TIFF is one error, with nothing on stderr.
+  for (const char* name : {"c.jpg", "c.tif"}) {
+    SCOPED_TRACE(name);
+    const std::string bytes = ReadFileText(dir / name);
+    WriteFileAtomic(dir / name, bytes.substr(0, bytes.size() / 3));
+    testing::internal::CaptureStderr();
+    EXPECT_THROW(LoadRgbImage(dir / name), InputError);
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  }
+}
+
+// The PNG files bopeval writes are the bytes OpenCV's imencode wrote (the synthetic datasets'
+// and the reports' files did not change when imgcodecs went).
+TEST(Images, PngBytesAreOpenCvs) {
+  const test_support::TempDir dir("png_bytes");
+  cv::Mat colour(31, 45, CV_8UC3), mask(31, 45, CV_8UC1, cv::Scalar(0)), depth(31, 45, CV_16UC1);
+  cv::RNG rng(3);
+  rng.fill(colour, cv::RNG::UNIFORM, 0, 256);
+  cv::circle(mask, {20, 15}, 9, cv::Scalar(255), cv::FILLED);
+  rng.fill(depth, cv::RNG::UNIFORM, 400, 2000);
+  const auto encode = [](const cv::Mat& m, std::vector<int> params) {
+    std::vector<uchar> buf;
+    EXPECT_TRUE(cv::imencode(".png", m, buf, params));
+    return std::string(buf.begin(), buf.end());
+  };
+  RgbImage rgb{colour.cols, colour.rows, {}};
+  for (int y = 0; y < colour.rows; ++y)
+    for (int x = 0; x < colour.cols; ++x)
+      for (int c = 0; c < 3; ++c) rgb.data.push_back(colour.at<cv::Vec3b>(y, x)[2 - c]);
+  EXPECT_EQ(EncodeRgbPng(rgb), encode(colour, {}));
+  SaveRgbPng(dir / "rgb.png", rgb);
+  EXPECT_EQ(ReadFileText(dir / "rgb.png"), encode(colour, {cv::IMWRITE_PNG_COMPRESSION, 1}));
+  Mask m{mask.cols, mask.rows, {}};
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) m.data.push_back(mask.at<uchar>(y, x) ? 1 : 0);
+  SaveMaskPng(dir / "mask.png", m);
+  EXPECT_EQ(ReadFileText(dir / "mask.png"), encode(mask, {cv::IMWRITE_PNG_COMPRESSION, 3}));
+  DepthImage d{depth.cols, depth.rows, {}};
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x) d.data.push_back(depth.at<std::uint16_t>(y, x));
+  SaveDepthPng(dir / "depth.png", d, 1.0);
+  EXPECT_EQ(ReadFileText(dir / "depth.png"), encode(depth, {cv::IMWRITE_PNG_COMPRESSION, 3}));
+}
+
+// A TIFF depth image goes through libtiff: 2x1, 16-bit, uncompressed, written by hand.
 TEST(DepthImage, ReadsSixteenBitTiff) {
   const test_support::TempDir dir("depth_tiff");
   std::string t("II*\0\x08\0\0\0", 8);

@@ -555,7 +555,7 @@ TEST(SynthDataset, LayoutCountsAndTargets) {
       const long zeros = std::count(depth.data.begin(), depth.data.end(), 0.0f);
       EXPECT_GT(zeros, 640 * 480 / 200);
       EXPECT_LT(zeros, 640 * 480 / 4);
-      const RgbImage rgb = LoadRgbPng(sd / "rgb" / name);
+      const RgbImage rgb = LoadRgbImage(sd / "rgb" / name);
       EXPECT_EQ(rgb.width, 640);
       EXPECT_EQ(rgb.height, 480);
     }
