@@ -1,6 +1,6 @@
 // libFuzzer harness for bopeval's input readers (dataset/): one binary, the reader chosen by
 // BOPEVAL_FUZZ_TARGET (results_csv, json, scene_gt, scene_camera, scene_gt_info, models_info,
-// targets, detections, ply, depth_png, mask_png). Built with -DBOPEVAL_FUZZ=ON (clang,
+// targets, detections, ply, depth_png, mask_png, rgb_image). Built with -DBOPEVAL_FUZZ=ON (clang,
 // -fsanitize=fuzzer,address,undefined); run by tests/dataset/run_fuzz.sh.
 //
 // Every reader must either return or throw InputError: any other exception, a crash, a
@@ -75,6 +75,8 @@ void Read(const std::string& bytes) {
     LoadDepthImage(path, 0.1);
   } else if (g_target == "mask_png") {
     LoadMask(WriteInput(bytes, "mask.png"));
+  } else if (g_target == "rgb_image") {  // PNG, JPEG or TIFF (the runners, the overlays)
+    LoadRgbImage(WriteInput(bytes, "rgb.png"));
   } else {
     std::fprintf(stderr, "fuzz_readers: unknown BOPEVAL_FUZZ_TARGET '%s'\n", g_target.c_str());
     std::abort();

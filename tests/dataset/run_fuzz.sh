@@ -51,8 +51,9 @@ seeds() {  # TARGET -> the seed files from tests/data
     targets) echo $G/test_targets_bop19.json $D/ycbv_slice/ycbv/test_targets_bop19.json ;;
     detections) echo $D/mrcnet_fixture/detections.json ;;
     ply) echo $G/models_eval/obj_000002.ply $D/fuzz_seeds/tetra_*.ply ;;
-    depth_png) ls $G/test/000001/depth/*.png | head -1; echo $D/fuzz_seeds/depth_*.png ;;
+    depth_png) echo $D/fuzz_seeds/depth_* ;;
     mask_png) ls $G/test/000001/mask_visib/*.png | head -1; echo $D/fuzz_seeds/mask_8x6.png ;;
+    rgb_image) echo $D/fuzz_seeds/rgb_* $D/fuzz_seeds/gray_* ;;
   esac
 }
 # The harness hands the path readers each input as a file in a private folder; in memory
@@ -66,7 +67,7 @@ trap 'rm -rf "$WORK" "$HARNESS_TMP"' EXIT
 printf '| reader | seconds | execs | execs/s | result |\n|---|---|---|---|---|\n'
 fail=0
 for t in results_csv json scene_gt scene_camera scene_gt_info models_info targets detections \
-         ply depth_png mask_png; do
+         ply depth_png mask_png rgb_image; do
   mkdir -p "$WORK/$t"
   i=0
   for f in $(seeds $t); do cp "$f" "$WORK/$t/$((i++))-$(basename "$f")"; done
