@@ -34,7 +34,6 @@ find_package(TBB REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 # Debian's per-module OpenCV packages (libopencv-core-dev, ...) ship no CMake
 # config (only the libopencv-dev meta package does, with every module), so

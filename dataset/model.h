@@ -16,9 +16,9 @@ struct ObjectModel {
   Eigen::Matrix<int, 3, Eigen::Dynamic> faces;        // 3 x F vertex indices
 };
 
-// Loads a PLY (ascii or binary) through assimp without post-processing.
-// Throws InputError when the file is missing, unreadable, has no vertices or
-// (require_faces) no triangle faces, or has polygons that are not triangles.
+// Loads a PLY (ASCII or binary) with bopeval's reader (dataset/ply_reader.h): vertices in file
+// order, triangles. Throws InputError when the file is missing or malformed, has no vertices
+// or (require_faces) no triangle faces, or has polygons that are not triangles.
 ObjectModel LoadPlyModel(const std::filesystem::path& path, int obj_id, bool require_faces = true);
 
 struct ContinuousSymmetry {
