@@ -50,9 +50,7 @@ class CheckCommand : public Command {
 
  private:
   int Execute() override {
-    if (!std::isfinite(csv_.rotation_tolerance) || csv_.rotation_tolerance < 0)
-      throw std::invalid_argument(fmt::format("--rotation-tolerance: {} is not a finite value >= 0",
-                                              csv_.rotation_tolerance));
+    csv_.Check();
     const std::vector<int> obj_ids = ParseIdList(obj_ids_, "--obj-ids");
     long total = 0;
     for (const std::string& file : files_) {

@@ -6,12 +6,19 @@
 #include <charconv>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "core/input_error.h"
 #include "core/numeric.h"
 #include "dataset/json_io.h"
 
 namespace bopeval {
+
+void CsvOptions::Check() const {
+  if (!std::isfinite(rotation_tolerance) || rotation_tolerance < 0)
+    throw std::invalid_argument(
+        fmt::format("--rotation-tolerance: {} is not a finite value >= 0", rotation_tolerance));
+}
 namespace {
 
 std::string_view Trim(std::string_view s) {

@@ -30,6 +30,8 @@ struct CsvOptions {
   // the file (LoadResults; a note on stderr says how many), e.g. to score one object of a
   // partial dataset from a whole-dataset results file.
   bool skip_other_objects = false;
+  // std::invalid_argument "--rotation-tolerance: ..." unless the tolerance is finite and >= 0.
+  void Check() const;
 };
 
 // Parses the file with bop_toolkit's rules (header only on line 1, exactly

@@ -34,9 +34,7 @@ void CheckIds(const std::optional<std::vector<int>>& ids, const char* option) {
 void DatasetOptions::Check() const {
   if (datasets_path.empty()) throw std::invalid_argument("--datasets-path: not set");
   if (targets_filename.empty()) throw std::invalid_argument("--targets-filename: empty");
-  if (!std::isfinite(csv.rotation_tolerance) || csv.rotation_tolerance < 0)
-    throw std::invalid_argument(
-        fmt::format("--rotation-tolerance: {} is not a finite value >= 0", csv.rotation_tolerance));
+  csv.Check();
   if (!(symmetry.max_sym_disc_step > 0 && symmetry.max_sym_disc_step <= std::numbers::pi))
     throw std::invalid_argument(
         fmt::format("--max-sym-disc-step: {} rad is not in (0, pi]", symmetry.max_sym_disc_step));
