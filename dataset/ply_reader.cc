@@ -239,6 +239,13 @@ struct AsciiBody {
 
 // ---- binary body
 
+template <typename T>
+double As(const unsigned char* b) {
+  T x;
+  std::memcpy(&x, b, sizeof(T));
+  return static_cast<double>(x);
+}
+
 struct BinaryBody {
   const std::string& bytes;
   const std::string& file;
@@ -254,50 +261,25 @@ struct BinaryBody {
     std::memcpy(b, bytes.data() + pos, n);
     pos += n;
     if (big_endian) std::reverse(b, b + n);  // to little-endian, the host order (x86, ARM)
-    double v = 0;
     switch (type) {
       case PlyType::kInt8:
-        v = static_cast<std::int8_t>(b[0]);
-        break;
+        return As<std::int8_t>(b);
       case PlyType::kUint8:
-        v = b[0];
-        break;
-      case PlyType::kInt16: {
-        std::int16_t x;
-        std::memcpy(&x, b, 2);
-        v = x;
-        break;
-      }
-      case PlyType::kUint16: {
-        std::uint16_t x;
-        std::memcpy(&x, b, 2);
-        v = x;
-        break;
-      }
-      case PlyType::kInt32: {
-        std::int32_t x;
-        std::memcpy(&x, b, 4);
-        v = x;
-        break;
-      }
-      case PlyType::kUint32: {
-        std::uint32_t x;
-        std::memcpy(&x, b, 4);
-        v = x;
-        break;
-      }
-      case PlyType::kFloat32: {
-        float x;
-        std::memcpy(&x, b, 4);
-        v = x;
-        break;
-      }
-      case PlyType::kFloat64: {
-        std::memcpy(&v, b, 8);
-        break;
-      }
+        return As<std::uint8_t>(b);
+      case PlyType::kInt16:
+        return As<std::int16_t>(b);
+      case PlyType::kUint16:
+        return As<std::uint16_t>(b);
+      case PlyType::kInt32:
+        return As<std::int32_t>(b);
+      case PlyType::kUint32:
+        return As<std::uint32_t>(b);
+      case PlyType::kFloat32:
+        return As<float>(b);
+      case PlyType::kFloat64:
+        return As<double>(b);
     }
-    return v;
+    return 0;
   }
 };
 

@@ -5,7 +5,7 @@
 #    (ASan + UBSan with float-cast-overflow, no recovery: the first report fails), -O1 with
 #    line tables, a unity build, no benchmarks; builds every library, test and the harness.
 # 2. Runs the ctest suite there. Any sanitizer report aborts its process, so its test fails.
-#    LeakSanitizer suppressions: tests/dataset/lsan.supp (two libraries outside bopeval).
+#    LeakSanitizer suppressions: tests/dataset/lsan.supp (fontconfig, outside bopeval).
 # 3. Fuzzes each reader for FUZZ_SECONDS_PER_READER (tests/dataset/run_fuzz.sh).
 # BOPEVAL_ASAN_FOLDERS="core dataset ..." builds and runs only those folders' tests
 # (tests/<folder>/, binary <folder>_test, ctest label <folder>) and the fuzz harness: what

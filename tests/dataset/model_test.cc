@@ -44,16 +44,32 @@ TEST(PlyModel, MissingFileAndNoFaces) {
   EXPECT_EQ(pts.vertices.cols(), 3);
 }
 
-// Headers that assimp 5.2 hangs or crashes on, or that read wrong data, are rejected first.
+// Each PLY text is refused with one InputError naming its file and saying `what`.
+struct PlyCase {
+  std::string text, what;
+};
+void ExpectEachRefused(const std::filesystem::path& dir, const std::vector<PlyCase>& cases) {
+  for (size_t i = 0; i < cases.size(); ++i) {
+    SCOPED_TRACE(cases[i].what);
+    const auto path = dir / ("bad" + std::to_string(i) + ".ply");
+    std::ofstream(path, std::ios::binary) << cases[i].text;
+    try {
+      LoadPlyModel(path, 1);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path.string());
+      EXPECT_NE(std::string(e.what()).find(cases[i].what), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Headers that assimp 5.2 hung or crashed on, or that read wrong data, are rejected first.
 TEST(PlyModel, HeaderMustMatchTheFile) {
   const test_support::TempDir dir("plyheader");
   const std::string props = "property float x\nproperty float y\nproperty float z\n";
   const std::string faces = "element face 1\nproperty list uchar int vertex_indices\n";
   const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-  struct Case {
-    std::string text, what;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<PlyCase> cases = {
       {"ply\nformat ascii 1.0\nelement vertex 3\n" + props + faces + body,
        ":9: unknown PLY header line '0 0 0' (before end_header)"},
       {"ply\nformat ascii 1.0\nelement vertex 3\n" + props + faces, "no end_header line"},
@@ -68,18 +84,7 @@ TEST(PlyModel, HeaderMustMatchTheFile) {
            body,
        "unknown property type 'flaot'"},
   };
-  for (size_t i = 0; i < cases.size(); ++i) {
-    SCOPED_TRACE(cases[i].what);
-    const auto path = dir / ("bad" + std::to_string(i) + ".ply");
-    std::ofstream(path, std::ios::binary) << cases[i].text;
-    try {
-      LoadPlyModel(path, 1);
-      FAIL() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), path.string());
-      EXPECT_NE(std::string(e.what()).find(cases[i].what), std::string::npos) << e.what();
-    }
-  }
+  ExpectEachRefused(dir.path(), cases);
   // The same mesh with a correct header loads.
   const auto good = dir / "good.ply";
   std::ofstream(good) << "ply\nformat ascii 1.0\nelement vertex 3\n" + props + faces +
@@ -96,10 +101,7 @@ TEST(PlyModel, MalformedBodiesAreOneError) {
       "float y\nproperty float z\nelement face 1\nproperty list uchar int "
       "vertex_indices\nend_header\n";
   const std::string verts = "0 0 0\n1 0 0\n0 1 0\n";
-  struct Case {
-    std::string text, what;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<PlyCase> cases = {
       // The fuzz input that made assimp 5.2.5 allocate 91 GB: a NUL inside the header.
       {"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\npro" +
            std::string("\x01\0\0\0", 4) + "perty float y\nend_header\n" + std::string(64, 'a'),
@@ -120,18 +122,7 @@ TEST(PlyModel, MalformedBodiesAreOneError) {
       {"ply\nformat ascii 1.0\nformat ascii 1.0\nend_header\n", ":3: field 'format': a second"},
       {"ply\nelement vertex 0\nend_header\n", "no format line"},
   };
-  for (size_t i = 0; i < cases.size(); ++i) {
-    SCOPED_TRACE(cases[i].what);
-    const auto path = dir / ("bad" + std::to_string(i) + ".ply");
-    std::ofstream(path, std::ios::binary) << cases[i].text;
-    try {
-      LoadPlyModel(path, 1);
-      ADD_FAILURE() << "accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.file(), path.string());
-      EXPECT_NE(std::string(e.what()).find(cases[i].what), std::string::npos) << e.what();
-    }
-  }
+  ExpectEachRefused(dir.path(), cases);
 }
 
 // Binary little- and big-endian files with extra properties (normals, colours), comments and
