@@ -1,7 +1,7 @@
 // libFuzzer harness for bopeval's input readers (dataset/): one binary, the reader chosen by
 // BOPEVAL_FUZZ_TARGET (results_csv, json, scene_gt, scene_camera, scene_gt_info, models_info,
-// targets, detections, ply, depth_png, mask_png, rgb_image). Built with -DBOPEVAL_FUZZ=ON (clang,
-// -fsanitize=fuzzer,address,undefined); run by tests/dataset/run_fuzz.sh.
+// targets, detections, ply, depth_png, mask_png, rgb_image, coco_results, coco_gt). Built with
+// -DBOPEVAL_FUZZ=ON (clang, -fsanitize=fuzzer,address,undefined); run by tests/dataset/run_fuzz.sh.
 //
 // Every reader must either return or throw InputError: any other exception, a crash, a
 // sanitizer report, a hang (libFuzzer -timeout) or runaway memory (-rss_limit_mb) is a finding.
@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/input_error.h"
+#include "dataset/coco.h"
 #include "dataset/detections.h"
 #include "dataset/image.h"
 #include "dataset/json_io.h"
@@ -75,6 +76,10 @@ void Read(const std::string& bytes) {
     LoadDepthImage(path, 0.1);
   } else if (g_target == "mask_png") {
     LoadMask(WriteInput(bytes, "mask.png"));
+  } else if (g_target == "coco_results") {  // bbox and segm results (check, coco)
+    LoadCocoResults(WriteInput(bytes, "m_synth-test.json"), {1, 2, 3, 4, 5, 6}, CocoAnnType::kAny);
+  } else if (g_target == "coco_gt") {  // scene_gt_coco.json
+    LoadCocoGt(WriteInput(bytes, "scene_gt_coco.json"));
   } else if (g_target == "rgb_image") {  // PNG, JPEG or TIFF (the runners, the overlays)
     LoadRgbImage(WriteInput(bytes, "rgb.png"));
   } else {

@@ -54,6 +54,9 @@ seeds() {  # TARGET -> the seed files from tests/data
     depth_png) echo $D/fuzz_seeds/depth_* ;;
     mask_png) ls $G/test/000001/mask_visib/*.png | head -1; echo $D/fuzz_seeds/mask_8x6.png ;;
     rgb_image) echo $D/fuzz_seeds/rgb_* $D/fuzz_seeds/gray_* ;;
+    coco_results) ls $D/coco/crowd_case/results/*.json $D/coco/synth_case/results/*.json ;;
+    coco_gt) ls $D/coco/crowd_case/synth/test/*/scene_gt_coco.json ;;
+    ablation_config) echo examples/ablation_synth/config.json ;;
   esac
 }
 # The harness hands the path readers each input as a file in a private folder; in memory
@@ -67,12 +70,22 @@ trap 'rm -rf "$WORK" "$HARNESS_TMP"' EXIT
 printf '| reader | seconds | execs | execs/s | result |\n|---|---|---|---|---|\n'
 fail=0
 for t in results_csv json scene_gt scene_camera scene_gt_info models_info targets detections \
-         ply depth_png mask_png rgb_image; do
+         ply depth_png mask_png rgb_image coco_results coco_gt ablation_config; do
   mkdir -p "$WORK/$t"
   i=0
   for f in $(seeds $t); do cp "$f" "$WORK/$t/$((i++))-$(basename "$f")"; done
   log="$WORK/$t.log"
-  if TMPDIR=$HARNESS_TMP BOPEVAL_FUZZ_TARGET=$t "$B/tests/dataset/fuzz_readers" "$WORK/$t" \
+  harness=$B/tests/dataset/fuzz_readers
+  if [[ $t == ablation_config ]]; then
+    # A harness of its own (tests/ablation/), built only with the ablation folder: the CI
+    # stage builds the core, dataset and symmetry folders only.
+    harness=$B/tests/ablation/fuzz_ablation_config
+    if [[ ! -x $harness ]]; then
+      printf '| %s | - | - | - | not built |\n' "$t"
+      continue
+    fi
+  fi
+  if TMPDIR=$HARNESS_TMP BOPEVAL_FUZZ_TARGET=$t "$harness" "$WORK/$t" \
       -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len=262144 \
       -artifact_prefix="$ART/$t-" -print_final_stats=1 >"$log" 2>&1; then
     result=ok
