@@ -4,34 +4,21 @@
 // tests/dataset/run_fuzz.sh as the ablation_config target when this folder is built.
 //
 // ParseJsonText + ParseAblationConfig must either return or throw InputError.
-#include <stdlib.h>
-
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
 #include "ablation/ablation.h"
 #include "core/input_error.h"
 #include "dataset/json_io.h"
+#include "tests/fuzz_support.h"
 
 namespace {
-
 std::filesystem::path g_dir;  // the config's folder: empty
-
-void RemoveDir() {
-  std::error_code ec;
-  if (!g_dir.empty()) std::filesystem::remove_all(g_dir, ec);
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "bopeval-fuzz-XXXXXX").string();
-  if (!::mkdtemp(tmpl.data())) std::abort();
-  g_dir = tmpl;
-  std::atexit(RemoveDir);
+  g_dir = bopeval::fuzz_support::PrivateDir();
   return 0;
 }
 

@@ -24,6 +24,7 @@
 #include "dataset/results_csv.h"
 #include "dataset/scene.h"
 #include "dataset/targets.h"
+#include "tests/fuzz_support.h"
 
 namespace fs = std::filesystem;
 
@@ -31,11 +32,6 @@ namespace {
 
 std::string g_target;
 fs::path g_dir;  // a private folder for the readers that take a path
-
-void RemoveDir() {
-  std::error_code ec;
-  if (!g_dir.empty()) fs::remove_all(g_dir, ec);
-}
 
 fs::path WriteInput(const std::string& bytes, const char* name) {
   const fs::path p = g_dir / name;
@@ -97,10 +93,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     std::abort();
   }
   g_target = t;
-  std::string tmpl = (fs::temp_directory_path() / "bopeval-fuzz-XXXXXX").string();
-  if (!::mkdtemp(tmpl.data())) std::abort();
-  g_dir = tmpl;
-  std::atexit(RemoveDir);
+  g_dir = bopeval::fuzz_support::PrivateDir();
   return 0;
 }
 
