@@ -504,8 +504,7 @@ std::string CocoGtJsonText(const CocoGt& gt, const std::string& dataset_name) {
 }
 
 std::string CocoResultsJsonText(const std::vector<CocoResult>& results) {
-  std::string out = "[\n";
-  for (size_t i = 0; i < results.size(); ++i) {
+  return BopJsonListText(results.size(), 160, [&](size_t i) {
     const CocoResult& r = results[i];
     std::string line = fmt::format(
         "{{\"scene_id\": {}, \"image_id\": {}, \"category_id\": {}, "
@@ -521,10 +520,8 @@ std::string CocoResultsJsonText(const std::vector<CocoResult>& results) {
                           Json(RleToString(r.segm)).dump(), r.segm.height, r.segm.width);
     if (r.has_time) line += ", \"time\": " + PyFloatRepr(r.time);
     line += "}";
-    out += "  " + line + (i + 1 < results.size() ? ",\n" : "\n");
-  }
-  out += "]";
-  return out;
+    return line;
+  });
 }
 
 }  // namespace bopeval

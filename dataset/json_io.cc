@@ -216,6 +216,19 @@ std::string PyDumps(const Json& v) {
   return out;
 }
 
+std::string BopJsonListText(size_t count, size_t bytes_per_item,
+                            const std::function<std::string(size_t)>& item_text) {
+  std::string out = "[\n";
+  out.reserve(bytes_per_item * count + 4);
+  for (size_t i = 0; i < count; ++i) {
+    out += "  ";
+    out += item_text(i);
+    out += i + 1 != count ? ",\n" : "\n";
+  }
+  out += ']';
+  return out;
+}
+
 std::string BopJsonText(const Json& content) {
   std::string out;
   if (content.is_object()) {
@@ -228,13 +241,7 @@ std::string BopJsonText(const Json& content) {
     }
     out += "}";
   } else if (content.is_array()) {
-    out += "[\n";
-    for (size_t i = 0; i < content.size(); ++i) {
-      out += "  " + PyDumps(content[i]);
-      if (i + 1 != content.size()) out += ",";
-      out += "\n";
-    }
-    out += "]";
+    out = BopJsonListText(content.size(), 64, [&](size_t i) { return PyDumps(content[i]); });
   } else {
     out = PyDumps(content);
   }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -32,6 +33,13 @@ std::string PyDumps(const Json& v);
 
 // inout.save_json layout (see above).
 std::string BopJsonText(const Json& content);
+
+// The same layout for a list built one item at a time (a Json of a whole list of records
+// costs far more memory than its text): "[\n  ITEM,\n  ITEM\n]", item_text(i) giving item i.
+// The text is reserved at bytes_per_item per item (a file grows to megabytes; growing it by
+// doubling copied it and touched fresh pages at every step).
+std::string BopJsonListText(size_t count, size_t bytes_per_item,
+                            const std::function<std::string(size_t)>& item_text);
 
 // Writes text to path atomically: a temporary file in the same folder, created exclusively
 // (O_EXCL, never following a symlink planted at its name), then renamed over path. Creates

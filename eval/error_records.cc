@@ -13,12 +13,7 @@
 namespace bopeval {
 
 std::string ErrorFileText(const SceneErrors& records) {
-  // BopJsonText's list layout, one record's Json at a time.
-  std::string out = "[\n";
-  // About the text's size at once: a file grows to megabytes, and growing it by doubling
-  // copied it and touched fresh pages (mmap) at every step.
-  out.reserve(200 * records.size() + 4);
-  for (size_t i = 0; i < records.size(); ++i) {
+  return BopJsonListText(records.size(), 200, [&](size_t i) {
     const ErrorRecord& r = records[i];
     Json e = Json::object();
     Json errs = Json::object();
@@ -41,12 +36,8 @@ std::string ErrorFileText(const SceneErrors& records) {
     e["obj_id"] = r.obj_id;
     e["scene_id"] = r.scene_id;
     e["score"] = r.score;
-    out += "  ";
-    out += PyDumps(e);
-    out += i + 1 != records.size() ? ",\n" : "\n";
-  }
-  out += ']';
-  return out;
+    return PyDumps(e);
+  });
 }
 
 void WriteOutputFiles(const std::vector<OutputFile>& files) {

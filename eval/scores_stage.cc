@@ -195,13 +195,7 @@ LocalizationScores CalcLocalizationScores(const std::vector<MatchRecord>& matche
 }
 
 std::string MatchesFileText(const std::vector<MatchRecord>& matches) {
-  // BopJsonText's list layout, one record's Json at a time (a Json of every GT instance of a
-  // dataset costs far more memory than its text).
-  std::string out = "[\n";
-  // About the text's size at once: a file grows to megabytes, and growing it by doubling
-  // copied it and touched fresh pages (mmap) at every step.
-  out.reserve(240 * matches.size() + 4);
-  for (size_t i = 0; i < matches.size(); ++i) {
+  return BopJsonListText(matches.size(), 240, [&](size_t i) {
     const MatchRecord& m = matches[i];
     Json e = Json::object();
     if (m.est_id == -1) {
@@ -220,12 +214,8 @@ std::string MatchesFileText(const std::vector<MatchRecord>& matches) {
     e["obj_id"] = m.obj_id;
     e["scene_id"] = m.scene_id;
     e["valid"] = m.valid;
-    out += "  ";
-    out += PyDumps(e);
-    out += i + 1 != matches.size() ? ",\n" : "\n";
-  }
-  out += ']';
-  return out;
+    return PyDumps(e);
+  });
 }
 
 Json ScoresJson(const LocalizationScores& s) {
