@@ -11,7 +11,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -321,30 +320,31 @@ PlyMesh ReadPlyMesh(const std::filesystem::path& path) {
   AsciiBody ascii{bytes, file, h.body_offset, h.lines, {}, nullptr};
   BinaryBody binary{bytes, file, h.body_offset, h.format == Format::kBinaryBig};
   const bool is_ascii = h.format == Format::kAscii;
+  const auto line = [&] { return is_ascii ? ascii.line_no : 0; };  // binary files: no lines
   bool have_vertex = false;
-  std::vector<std::array<long long, 3>> faces;
   for (const Element& e : h.elements) {
     const bool vertex = e.name == "vertex", face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, iface = -1;
+    // Per property: the vertex coordinate it holds (0, 1, 2 for x, y, z; -1 none), and
+    // whether it is the face's index list.
+    std::vector<int> axis(e.properties.size(), -1);
+    int iface = -1;
     for (size_t k = 0; k < e.properties.size(); ++k) {
       const Property& p = e.properties[k];
-      if (vertex && !p.is_list) {
-        if (p.name == "x") ix = static_cast<int>(k);
-        if (p.name == "y") iy = static_cast<int>(k);
-        if (p.name == "z") iz = static_cast<int>(k);
-      }
+      if (vertex && !p.is_list && (p.name == "x" || p.name == "y" || p.name == "z"))
+        axis[k] = p.name[0] - 'x';
       if (face && p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
         iface = static_cast<int>(k);
     }
     if (vertex) {
-      if (ix < 0 || iy < 0 || iz < 0)
-        throw InputError(file, e.line, "element vertex", "vertex element without x, y and z");
+      for (int c = 0; c < 3; ++c)
+        if (std::find(axis.begin(), axis.end(), c) == axis.end())
+          throw InputError(file, e.line, "element vertex", "vertex element without x, y and z");
       have_vertex = true;
       mesh.vertices.resize(3, e.count);
     }
     if (face && iface < 0)
       throw InputError(file, e.line, "element face", "face element without vertex_indices");
-    if (face) faces.reserve(static_cast<size_t>(e.count));
+    if (face) mesh.faces.resize(3, e.count);  // every face a triangle, or an error below
     for (long long i = 0; i < e.count; ++i) {
       if (is_ascii) ascii.NextRow(e, i);
       for (size_t k = 0; k < e.properties.size(); ++k) {
@@ -354,49 +354,41 @@ PlyMesh ReadPlyMesh(const std::filesystem::path& path) {
         };
         if (!p.is_list) {
           const double v = number(p.type);
-          if (vertex && (static_cast<int>(k) == ix || static_cast<int>(k) == iy ||
-                         static_cast<int>(k) == iz)) {
+          if (axis[k] >= 0) {
             if (!std::isfinite(v))
-              throw InputError(file, is_ascii ? ascii.line_no : 0, fmt::format("vertex {}", i),
-                               "non-finite coordinate");
-            mesh.vertices(static_cast<int>(k) == ix ? 0 : static_cast<int>(k) == iy ? 1 : 2, i) = v;
+              throw InputError(file, line(), fmt::format("vertex {}", i), "non-finite coordinate");
+            mesh.vertices(axis[k], i) = v;
           }
           continue;
         }
         const double n = number(p.count_type);
         if (n < 0 || n > 1e6)
-          throw InputError(file, is_ascii ? ascii.line_no : 0,
-                           fmt::format("{} {}.{}", e.name, i, p.name),
+          throw InputError(file, line(), fmt::format("{} {}.{}", e.name, i, p.name),
                            fmt::format("list length {} is outside [0, 10^6]", n));
-        const bool indices = face && static_cast<int>(k) == iface;
+        const bool indices = static_cast<int>(k) == iface;
         if (indices && n != 3)
-          throw InputError(file, is_ascii ? ascii.line_no : 0, fmt::format("face {}", i),
+          throw InputError(file, line(), fmt::format("face {}", i),
                            fmt::format("only triangles are supported, found {} indices", n));
-        std::array<long long, 3> f{};
         for (int j = 0; j < static_cast<int>(n); ++j) {
           const double v = number(p.type);
-          if (indices) {
-            if (!(v >= 0 && v < 2147483648.0) || v != std::floor(v))
-              throw InputError(file, is_ascii ? ascii.line_no : 0, fmt::format("face {}", i),
-                               fmt::format("vertex index {} is not a non-negative integer", v));
-            f[j] = static_cast<long long>(v);
-          }
+          if (!indices) continue;
+          if (!(v >= 0 && v < 2147483648.0) || v != std::floor(v))
+            throw InputError(file, line(), fmt::format("face {}", i),
+                             fmt::format("vertex index {} is not a non-negative integer", v));
+          mesh.faces(j, i) = static_cast<int>(v);
         }
-        if (indices) faces.push_back(f);
       }
       if (is_ascii) ascii.EndRow(e);
     }
   }
   if (!have_vertex) throw InputError(file, 0, "vertex", "no vertex element");
-  mesh.faces.resize(3, static_cast<long>(faces.size()));
-  for (size_t f = 0; f < faces.size(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      if (faces[f][c] >= mesh.vertices.cols())
+  // The vertex element may follow the faces: the indices are checked once both are read.
+  for (long f = 0; f < mesh.faces.cols(); ++f)
+    for (int c = 0; c < 3; ++c)
+      if (mesh.faces(c, f) >= mesh.vertices.cols())
         throw InputError(file, 0, fmt::format("face {}", f),
                          fmt::format("vertex index {} out of range (the model has {} vertices)",
-                                     faces[f][c], mesh.vertices.cols()));
-      mesh.faces(c, static_cast<long>(f)) = static_cast<int>(faces[f][c]);
-    }
+                                     mesh.faces(c, f), mesh.vertices.cols()));
   return mesh;
 }
 
