@@ -19,12 +19,6 @@ namespace bopeval {
 
 namespace {
 
-constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-
-bool HasPngSignature(const std::string& bytes) {
-  return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0;
-}
-
 void CheckDepthSize(const std::string& file, int width, int height, int expected_width,
                     int expected_height) {
   if ((expected_width > 0 && width != expected_width) ||
@@ -378,17 +372,20 @@ void SaveDepthPng(const std::filesystem::path& path, const DepthImage& d, double
   WriteFileAtomic(path, EncodePng(m.data(), d.width, d.height, 1, 16, 3));
 }
 
-void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
+namespace {
+std::string EncodeRgb(const RgbImage& image, int compression_level, const char* caller) {
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
-    throw std::invalid_argument("SaveRgbPng: data size does not match width x height x 3");
-  WriteFileAtomic(path, EncodePng(image.data.data(), image.width, image.height, 3, 8, 1));
+    throw std::invalid_argument(std::string(caller) +
+                                ": data size does not match width x height x 3");
+  return EncodePng(image.data.data(), image.width, image.height, 3, 8, compression_level);
+}
+}  // namespace
+
+void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
+  WriteFileAtomic(path, EncodeRgb(image, 1, "SaveRgbPng"));
 }
 
-std::string EncodeRgbPng(const RgbImage& image) {
-  if (image.data.size() != static_cast<size_t>(image.width) * image.height * 3)
-    throw std::invalid_argument("EncodeRgbPng: data size does not match width x height x 3");
-  return EncodePng(image.data.data(), image.width, image.height, 3, 8, -1);
-}
+std::string EncodeRgbPng(const RgbImage& image) { return EncodeRgb(image, -1, "EncodeRgbPng"); }
 
 RgbImage LoadRgbImage(const std::filesystem::path& path) {
   const std::string file = path.string();

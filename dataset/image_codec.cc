@@ -116,6 +116,11 @@ void JpegMessage(j_common_ptr cinfo, int msg_level) {
 
 }  // namespace
 
+bool HasPngSignature(const std::string& bytes) {
+  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  return bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0;
+}
+
 bool HasJpegSignature(const std::string& bytes) {
   return bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
          static_cast<unsigned char>(bytes[1]) == 0xD8 &&

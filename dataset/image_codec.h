@@ -15,6 +15,7 @@ namespace bopeval {
 std::string EncodePng(const void* pixels, int width, int height, int channels, int bit_depth,
                       int compression_level);
 
+bool HasPngSignature(const std::string& bytes);
 bool HasJpegSignature(const std::string& bytes);
 bool HasTiffSignature(const std::string& bytes);
 // Gray JPEGs and TIFFs come back as three equal channels. InputError for a broken file.
