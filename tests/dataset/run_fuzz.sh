@@ -78,7 +78,7 @@ for t in results_csv json scene_gt scene_camera scene_gt_info models_info target
   harness=$B/tests/dataset/fuzz_readers
   if [[ $t == ablation_config ]]; then
     # A harness of its own (tests/ablation/), built only with the ablation folder: the CI
-    # stage builds the core, dataset and symmetry folders only.
+    # stage builds the folders up to eval only.
     harness=$B/tests/ablation/fuzz_ablation_config
     if [[ ! -x $harness ]]; then
       printf '| %s | - | - | - | not built |\n' "$t"
