@@ -2,20 +2,14 @@
 
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
-#include <fstream>
-#include <limits>
-#include <sstream>
 #include <string>
-#include <vector>
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
 #include "dataset/ply_reader.h"
 
 namespace bopeval {
-namespace {}  // namespace
 
 ObjectModel LoadPlyModel(const std::filesystem::path& path, int obj_id, bool require_faces) {
   const std::string file = path.string();
