@@ -93,6 +93,16 @@ struct Header {
   int lines = 0;
 };
 
+// The line of bytes at *pos, without its '\n', into *line; *pos moves past it. False at the
+// end of the bytes.
+bool TakeLine(const std::string& bytes, size_t* pos, std::string* line) {
+  if (*pos >= bytes.size()) return false;
+  const size_t end = std::min(bytes.find('\n', *pos), bytes.size());
+  line->assign(bytes, *pos, end - *pos);
+  *pos = std::min(end + 1, bytes.size());
+  return true;
+}
+
 Header ParseHeader(const std::string& bytes, const std::string& file) {
   constexpr size_t kMaxHeader = 64 * 1024;
   Header h;
@@ -100,11 +110,7 @@ Header ParseHeader(const std::string& bytes, const std::string& file) {
   int line_no = 0;
   std::string line;
   auto next = [&]() -> bool {
-    if (pos >= bytes.size() || pos > kMaxHeader) return false;
-    const size_t nl = bytes.find('\n', pos);
-    const size_t end = nl == std::string::npos ? bytes.size() : nl;
-    line.assign(bytes, pos, end - pos);
-    pos = nl == std::string::npos ? bytes.size() : nl + 1;
+    if (pos > kMaxHeader || !TakeLine(bytes, &pos, &line)) return false;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find('\0') != std::string::npos)
@@ -203,13 +209,9 @@ struct AsciiBody {
 
   void NextRow(const Element& e, long long i) {
     while (true) {
-      if (pos >= bytes.size())
+      if (!TakeLine(bytes, &pos, &line))
         throw InputError(file, line_no, e.name,
                          fmt::format("the file ends at {} {} of {}", e.name, i, e.count));
-      const size_t nl = bytes.find('\n', pos);
-      const size_t end = nl == std::string::npos ? bytes.size() : nl;
-      line.assign(bytes, pos, end - pos);
-      pos = nl == std::string::npos ? bytes.size() : nl + 1;
       ++line_no;
       if (line.find_first_not_of(" \t\r") != std::string::npos) break;
     }
