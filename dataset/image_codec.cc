@@ -203,22 +203,25 @@ struct MemoryTiff {
   static void Unmap(thandle_t, tdata_t, toff_t) {}
 };
 
-using TiffPtr = std::unique_ptr<TIFF, decltype(&TIFFClose)>;
-
-TiffPtr OpenTiff(MemoryTiff* m, const std::string& file, const char* what) {
-  SilenceLibtiff();
-  TiffPtr tif(
-      TIFFClientOpen(file.c_str(), "rm", m, MemoryTiff::Read, MemoryTiff::Write, MemoryTiff::Seek,
-                     MemoryTiff::Close, MemoryTiff::Size, MemoryTiff::Map, MemoryTiff::Unmap),
-      &TIFFClose);
-  if (!tif)
-    throw InputError(file, 0, "", fmt::format("cannot decode {}: not a readable TIFF", what));
+// An open TIFF and its image size, checked (1 to 32768 pixels a side).
+struct OpenedTiff {
+  std::unique_ptr<TIFF, decltype(&TIFFClose)> tif{nullptr, &TIFFClose};
   std::uint32_t w = 0, h = 0;
-  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
-  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
-  if (w == 0 || h == 0 || w > (1u << 15) || h > (1u << 15))
-    throw InputError(file, 0, "", fmt::format("cannot decode {}: TIFF size {}x{}", what, w, h));
-  return tif;
+};
+
+OpenedTiff OpenTiff(MemoryTiff* m, const std::string& file, const char* what) {
+  SilenceLibtiff();
+  OpenedTiff t;
+  t.tif.reset(TIFFClientOpen(file.c_str(), "rm", m, MemoryTiff::Read, MemoryTiff::Write,
+                             MemoryTiff::Seek, MemoryTiff::Close, MemoryTiff::Size, MemoryTiff::Map,
+                             MemoryTiff::Unmap));
+  if (!t.tif)
+    throw InputError(file, 0, "", fmt::format("cannot decode {}: not a readable TIFF", what));
+  TIFFGetField(t.tif.get(), TIFFTAG_IMAGEWIDTH, &t.w);
+  TIFFGetField(t.tif.get(), TIFFTAG_IMAGELENGTH, &t.h);
+  if (t.w == 0 || t.h == 0 || t.w > (1u << 15) || t.h > (1u << 15))
+    throw InputError(file, 0, "", fmt::format("cannot decode {}: TIFF size {}x{}", what, t.w, t.h));
+  return t;
 }
 
 }  // namespace
@@ -232,13 +235,12 @@ bool HasTiffSignature(const std::string& bytes) {
 
 RgbImage DecodeTiffRgb(const std::string& bytes, const std::string& file) {
   MemoryTiff m{&bytes};
-  TiffPtr tif = OpenTiff(&m, file, "image");
-  std::uint32_t w = 0, h = 0;
-  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
-  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
+  const OpenedTiff t = OpenTiff(&m, file, "image");
+  TIFF* const tif = t.tif.get();
+  const std::uint32_t w = t.w, h = t.h;
   // libtiff's RGBA interface reads any photometric, bit depth and layout it supports.
   std::vector<std::uint32_t> raster(static_cast<size_t>(w) * h);
-  if (!TIFFReadRGBAImageOriented(tif.get(), w, h, raster.data(), ORIENTATION_TOPLEFT, 0))
+  if (!TIFFReadRGBAImageOriented(tif, w, h, raster.data(), ORIENTATION_TOPLEFT, 0))
     throw InputError(file, 0, "", "cannot decode image: unsupported or damaged TIFF");
   RgbImage out;
   out.width = static_cast<int>(w);
@@ -254,14 +256,13 @@ RgbImage DecodeTiffRgb(const std::string& bytes, const std::string& file) {
 
 TiffDepth DecodeTiffDepth(const std::string& bytes, const std::string& file) {
   MemoryTiff m{&bytes};
-  TiffPtr tif = OpenTiff(&m, file, "depth image");
-  std::uint32_t w = 0, h = 0;
+  const OpenedTiff t = OpenTiff(&m, file, "depth image");
+  TIFF* const tif = t.tif.get();
+  const std::uint32_t w = t.w, h = t.h;
   std::uint16_t spp = 1, bits = 0, format = SAMPLEFORMAT_UINT;
-  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
-  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &spp);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &bits);
-  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &format);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &format);
   TiffDepth d;
   d.width = static_cast<int>(w);
   d.height = static_cast<int>(h);
@@ -270,15 +271,15 @@ TiffDepth DecodeTiffDepth(const std::string& bytes, const std::string& file) {
   d.float32 = bits == 32 && format == SAMPLEFORMAT_IEEEFP;
   d.eight_bit = bits == 8;
   if (spp != 1 || !(d.sixteen_bit_uint || d.float32)) return d;  // the caller names the problem
-  if (TIFFIsTiled(tif.get()))
+  if (TIFFIsTiled(tif))
     throw InputError(file, 0, "", "cannot decode depth image: tiled TIFF is not supported");
   d.values.resize(static_cast<size_t>(w) * h);
-  const tmsize_t line = TIFFScanlineSize(tif.get());
+  const tmsize_t line = TIFFScanlineSize(tif);
   if (line != static_cast<tmsize_t>(w) * (bits / 8))
     throw InputError(file, 0, "", "cannot decode depth image: unexpected TIFF row size");
   std::vector<std::uint8_t> buf(static_cast<size_t>(line));
   for (std::uint32_t y = 0; y < h; ++y) {
-    if (TIFFReadScanline(tif.get(), buf.data(), y, 0) < 0)
+    if (TIFFReadScanline(tif, buf.data(), y, 0) < 0)
       throw InputError(file, 0, "", fmt::format("cannot decode depth image: TIFF row {}", y));
     float* dst = d.values.data() + static_cast<size_t>(y) * w;
     for (std::uint32_t x = 0; x < w; ++x) {
