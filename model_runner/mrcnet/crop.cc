@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/input_error.h"
+#include "dataset/image.h"
+
 namespace bopeval {
 
 CropBox MakeCropBox(const std::array<double, 4>& bbox_xywh, int image_width, int image_height,
@@ -153,6 +156,22 @@ BoxMapRect InputBoxRect(const CropBox& box, const CropGeometry& g, int crop_size
 Eigen::Vector3d Fov2Vector(const Eigen::Vector3d& t0, const CropBox& box,
                            const Eigen::Matrix3d& K) {
   return {t0.x() / t0.z(), t0.y() / t0.z(), box.side / K(0, 0)};
+}
+
+FloatImage LoadBgrImage(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string(), 0, "", "image file missing");
+  const RgbImage m = LoadRgbImage(path);  // InputError for anything but a PNG, JPEG or TIFF
+  FloatImage img;
+  img.width = m.width;
+  img.height = m.height;
+  img.channels = 3;
+  img.data.resize(m.data.size());
+  for (size_t i = 0; i < m.data.size(); i += 3) {  // RGB -> BGR, as OpenCV's imread gave it
+    img.data[i] = static_cast<float>(m.data[i + 2]);
+    img.data[i + 1] = static_cast<float>(m.data[i + 1]);
+    img.data[i + 2] = static_cast<float>(m.data[i]);
+  }
+  return img;
 }
 
 }  // namespace bopeval

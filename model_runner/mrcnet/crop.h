@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <vector>
 
 #include "model_runner/mrcnet/site.h"
@@ -58,6 +59,10 @@ struct FloatImage {
     return data[(static_cast<size_t>(y) * width + x) * channels + c];
   }
 };
+
+// Reads a PNG, JPEG or TIFF image as 3-channel BGR float (0..255), as OpenCV's imread gave it.
+// Throws InputError naming the file when it is missing or unreadable.
+FloatImage LoadBgrImage(const std::filesystem::path& path);
 
 // crop(p) = image(M^-1 p): bilinear, each of the 4 neighbours outside the image counts as 0
 // (kornia warp_affine / grid_sample with zeros padding, align_corners=True). Returns a

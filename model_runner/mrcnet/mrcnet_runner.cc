@@ -32,22 +32,6 @@ int ArgMax(const float* v, int n, double* max_value) {
 
 }  // namespace
 
-FloatImage LoadBgrImage(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path.string(), 0, "", "image file missing");
-  const RgbImage m = LoadRgbImage(path);  // InputError for anything but a PNG, JPEG or TIFF
-  FloatImage img;
-  img.width = m.width;
-  img.height = m.height;
-  img.channels = 3;
-  img.data.resize(m.data.size());
-  for (size_t i = 0; i < m.data.size(); i += 3) {  // RGB -> BGR, as OpenCV's imread gave it
-    img.data[i] = static_cast<float>(m.data[i + 2]);
-    img.data[i + 1] = static_cast<float>(m.data[i + 1]);
-    img.data[i + 2] = static_cast<float>(m.data[i]);
-  }
-  return img;
-}
-
 MrcNetRunner::MrcNetRunner() = default;
 MrcNetRunner::~MrcNetRunner() = default;
 

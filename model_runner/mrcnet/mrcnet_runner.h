@@ -119,8 +119,6 @@ class MrcNetRunner : public PoseRunner {
 // unknown option 'foo' (known: backend, fov_mode, persp_correction, stage)") or a bad value.
 MrcNetOptions ParseMrcNetOptions(const RunnerConfig& config);
 
-// Reads an image as 3-channel BGR float (0..255). Throws InputError naming the file when it is
-// missing or unreadable.
-FloatImage LoadBgrImage(const std::filesystem::path& path);
+// LoadBgrImage (the test image as BGR float): crop.h.
 
 }  // namespace bopeval

@@ -1,9 +1,12 @@
 // MRC-Net training samples (model_runner/mrcnet/training_samples.h) on a small synthetic
 // train_pbr split: array shapes, the same bytes with 1 and 2 threads, labels that peak at the
 // nearest bin, GT tau that decodes back to the GT translation, residual targets that are
-// rotations.
+// rotations; MrcNetSampler::Make(i, seed) equal to row i of the files of that seed; the
+// errors for a split without scene_gt_info.json or a mask, and for objects of obj_ids not in
+// models_info or without an instance.
 #include "model_runner/mrcnet/training_samples.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -160,6 +163,114 @@ TEST_F(TrainingSamples, LabelsTargetsAndCropsAreConsistent) {
   }
 }
 
+// Row i of an npy file whose rows are `row_bytes` long.
+std::string Row(const Npy& n, long i, size_t row_bytes) {
+  return n.data.substr(i * row_bytes, row_bytes);
+}
+
+template <typename T>
+std::string AsBytes(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+TEST_F(TrainingSamples, SamplerMakeEqualsTheFileRows) {
+  MrcNetSampleOptions o = Options();
+  o.seed = 7;
+  const fs::path out = dir_->path() / "rows";
+  WriteMrcNetTrainingSamples(o, out);
+  const MrcNetSampler sampler(o);
+  const long n = sampler.num_instances();
+  ASSERT_EQ(n, LoadJsonFile(out / "samples.json")["num_instances"].get<long>());
+  EXPECT_EQ(BopJsonText(sampler.Meta(o.seed)), Bytes(out / "samples.json"));
+  std::map<std::string, Npy> f;
+  for (const char* name : {"img4", "render4", "mask", "rot_label", "rot_nearest", "fov", "fov2",
+                           "tau", "tau0", "tau_reg", "delta_R", "obj_index"})
+    f[name] = ReadNpy(out / (std::string(name) + ".npy"));
+  for (long i = 0; i < n; ++i) {
+    const MrcNetSample s = sampler.Make(static_cast<int>(i), 7);
+    EXPECT_EQ(AsBytes(s.img4), Row(f["img4"], i, 4 * 4 * 32 * 32)) << i;
+    EXPECT_EQ(AsBytes(s.render4), Row(f["render4"], i, 4 * 4 * 32 * 32)) << i;
+    EXPECT_EQ(AsBytes(s.mask), Row(f["mask"], i, 4 * 8 * 8)) << i;
+    EXPECT_EQ(AsBytes(s.rot_label), Row(f["rot_label"], i, 4 * 576)) << i;
+    EXPECT_EQ(AsBytes(s.rot_nearest), Row(f["rot_nearest"], i, 4 * 4)) << i;
+    for (const auto& [name, v] : {std::pair{"fov", &s.fov},
+                                  {"fov2", &s.fov2},
+                                  {"tau", &s.tau},
+                                  {"tau0", &s.tau0},
+                                  {"tau_reg", &s.tau_reg}})
+      EXPECT_EQ(AsBytes(*v), Row(f[name], i, 4 * 3 * 4)) << name << " " << i;
+    EXPECT_EQ(AsBytes(s.delta_R), Row(f["delta_R"], i, 4 * 9 * 4)) << i;
+    EXPECT_EQ(s.obj_index, f["obj_index"].as<std::int32_t>()[i]) << i;
+    EXPECT_EQ(s.obj_index, sampler.instance(static_cast<int>(i)).obj_index);
+  }
+  // Another seed, other rows; out of range refused.
+  EXPECT_NE(AsBytes(sampler.Make(0, 8).img4), Row(f["img4"], 0, 4 * 4 * 32 * 32));
+  EXPECT_THROW(sampler.Make(static_cast<int>(n), 7), std::out_of_range);
+  EXPECT_THROW(sampler.Make(-1, 7), std::out_of_range);
+}
+
+// The message of the InputError f throws ("" when none).
+template <typename F>
+std::string InputErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(TrainingSamples, BadSplitsAndObjectsAreRefused) {
+  // A copy of the dataset to break.
+  const fs::path copy = dir_->path() / "broken";
+  fs::copy(dir_->path() / "synth", copy, fs::copy_options::recursive);
+  MrcNetSampleOptions o = Options();
+  o.dataset_dir = copy;
+  o.obj_ids = {99};
+  EXPECT_NE(InputErrorOf([&] { MrcNetSampler s(o); }).find("object 99 of obj_ids is not in"),
+            std::string::npos);
+  // An object of models_info without any instance visible enough.
+  o.obj_ids = {};
+  const MrcNetSampler all(o);
+  std::map<int, int> count;
+  for (int i = 0; i < all.num_instances(); ++i) ++count[all.obj_ids()[all.instance(i).obj_index]];
+  o.min_visib_fract = 1.01;  // none
+  EXPECT_NE(InputErrorOf([&] { MrcNetSampler s(o); }).find("no GT instance"), std::string::npos);
+  o.min_visib_fract = 0.2;
+  o.obj_ids = {all.obj_ids()[0]};
+  EXPECT_EQ(MrcNetSampler(o).num_instances(), count[o.obj_ids[0]]);
+  // A missing mask: found when its sample is made, the writer writes nothing.
+  const MrcNetInstanceRef r = all.instance(0);
+  const fs::path scene = copy / "train_pbr" / fmt::format("{:06d}", r.scene_id);
+  fs::remove(scene / "mask_visib" / fmt::format("{:06d}_{:06d}.png", r.im_id, r.gt_id));
+  o.obj_ids = {};
+  EXPECT_NE(InputErrorOf([&] { MrcNetSampler(o).Make(0, 1); }).find("mask_visib image missing"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] {
+              WriteMrcNetTrainingSamples(o, dir_->path() / "none");
+            }).find(fmt::format("{:06d}_{:06d}.png", r.im_id, r.gt_id)),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_->path() / "none"));
+  // rgb as JPEG is read (here a PNG renamed: the reader goes by the bytes) instead of PNG.
+  const fs::path png = scene / "rgb" / fmt::format("{:06d}.png", r.im_id);
+  fs::rename(png, fs::path(png).replace_extension(".jpg"));
+  EXPECT_EQ(AsBytes(MrcNetSampler(o).Make(1, 1).img4), AsBytes(all.Make(1, 1).img4));
+  fs::remove(fs::path(png).replace_extension(".jpg"));
+  EXPECT_NE(InputErrorOf([&] { MrcNetSampler(o).Make(1, 1); }).find("no .png, .jpg"),
+            std::string::npos);
+  // No scene_gt_info.json: says how to make it.
+  fs::remove(scene / "scene_gt_info.json");
+  const std::string e = InputErrorOf([&] { MrcNetSampler s(o); });
+  EXPECT_NE(e.find("scene_gt_info.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("bopeval gt-info"), std::string::npos) << e;
+  // A mesh folder that is not there names the option.
+  fs::copy_file(dir_->path() / "synth" / "train_pbr" / fmt::format("{:06d}", r.scene_id) /
+                    "scene_gt_info.json",
+                scene / "scene_gt_info.json");
+  o.mesh_folder = "models_cad";
+  EXPECT_NE(InputErrorOf([&] { MrcNetSampler s(o); }).find("mesh_folder"), std::string::npos);
+}
+
 TEST_F(TrainingSamples, BadOptionsAreRefused) {
   MrcNetSampleOptions o = Options();
   o.input_size = 48;
@@ -169,6 +280,9 @@ TEST_F(TrainingSamples, BadOptionsAreRefused) {
   EXPECT_THROW(o.Check(), std::invalid_argument);
   o = Options();
   o.num_rotation_bins = 1000;
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+  o.num_rotation_bins = 576;
+  o.mesh_folder = "../models";
   EXPECT_THROW(o.Check(), std::invalid_argument);
   o = Options();
   o.split = "nope";
