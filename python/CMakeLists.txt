@@ -1,10 +1,11 @@
-# The Python module `bopeval` (pybind11): the pose errors and the BOP'19 / BOP'24 / paper
-# protocols in-process (python/README.md). Built into <build>/python/ (PYTHONPATH), installed
-# into BOPEVAL_PYTHON_INSTALL_DIR (Debian's dist-packages).
+# The Python module `bopeval` (pybind11): the pose errors, the BOP'19 / BOP'24 / paper
+# protocols and MRC-Net's training samples (bopeval_mrcnet_core) in-process
+# (python/README.md). Built into <build>/python/ (PYTHONPATH), installed into
+# BOPEVAL_PYTHON_INSTALL_DIR (Debian's dist-packages).
 # The static libraries it links go into a shared object: position-independent code (the CLI
 # links the same objects).
 set(_bopeval_py_libs bopeval_core bopeval_dataset bopeval_symmetry bopeval_render bopeval_metrics
-    bopeval_eval)
+    bopeval_eval bopeval_mrcnet_core)
 set_target_properties(${_bopeval_py_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # NO_EXTRAS: no LTO (a serial LTRANS warning, a slower link on CI) and no strip.
 pybind11_add_module(bopeval_python NO_EXTRAS bopeval_module.cc)

@@ -15,6 +15,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -36,6 +37,7 @@
 #include "eval/paper_metrics.h"
 #include "eval/vsd_errors.h"
 #include "metrics/pose_error.h"
+#include "model_runner/mrcnet/training_samples.h"
 #include "render/renderer.h"
 
 namespace py = pybind11;
@@ -508,6 +510,76 @@ std::vector<ErrorType> ToErrorTypes(py::handle obj) {
   return out;
 }
 
+// ---------------------------------------------------------------- MrcNetSampler
+
+template <typename T>
+py::array_t<T> ToNumpy(const std::vector<T>& v, std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  if (static_cast<size_t>(a.size()) != v.size())
+    throw std::logic_error("MrcNetSampler: sample array of unexpected size");
+  std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+  return a;
+}
+
+std::unique_ptr<MrcNetSampler> MakeSampler(const std::filesystem::path& dataset_dir,
+                                           const std::string& split,
+                                           std::optional<std::vector<int>> obj_ids,
+                                           int rotation_bins, int input_size, int depth_bins,
+                                           std::pair<double, double> depth_range,
+                                           const std::string& fov_mode, double min_visib_fract,
+                                           double box_jitter, const std::string& mesh_folder) {
+  MrcNetSampleOptions o;
+  o.dataset_dir = dataset_dir;
+  o.split = split;
+  if (obj_ids) {
+    if (obj_ids->empty()) Fail("obj_ids: empty (give None for every object of models_info)");
+    o.obj_ids = *obj_ids;
+  }
+  o.num_rotation_bins = rotation_bins;
+  o.input_size = input_size;
+  o.xy_cells = input_size / 4;
+  o.depth_bins = depth_bins;
+  o.depth_range = {depth_range.first, depth_range.second};
+  if (fov_mode == "training")
+    o.fov_mode = FovMode::kTraining;
+  else if (fov_mode == "official")
+    o.fov_mode = FovMode::kOfficial;
+  else
+    Fail("fov_mode: '" + fov_mode + "' is not 'training' or 'official'");
+  if (!(std::isfinite(min_visib_fract) && min_visib_fract >= 0 && min_visib_fract <= 1))
+    Fail("min_visib_fract: " + std::to_string(min_visib_fract) + " is not in [0, 1]");
+  if (!(std::isfinite(box_jitter) && box_jitter >= 0))
+    Fail("box_jitter: " + std::to_string(box_jitter) + " is not a finite value >= 0");
+  o.min_visib_fract = min_visib_fract;
+  o.box_jitter = box_jitter;
+  o.mesh_folder = mesh_folder;
+  o.quiet = true;
+  o.Check();
+  if (!std::filesystem::is_directory(dataset_dir))
+    Fail("dataset_dir: '" + dataset_dir.string() + "' is not a folder");
+  py::gil_scoped_release release;
+  return std::make_unique<MrcNetSampler>(o);
+}
+
+py::dict SampleToDict(const MrcNetSampler& sampler, const MrcNetSample& s) {
+  const py::ssize_t S = sampler.options().input_size, C = sampler.options().xy_cells,
+                    K = sampler.num_rotation_bins();
+  py::dict d;
+  d["img4"] = ToNumpy(s.img4, {4, 4, S, S});
+  d["render4"] = ToNumpy(s.render4, {4, 4, S, S});
+  d["mask"] = ToNumpy(s.mask, {4, C, C});
+  d["rot_label"] = ToNumpy(s.rot_label, {4, K});
+  d["rot_nearest"] = ToNumpy(s.rot_nearest, {4});
+  d["fov"] = ToNumpy(s.fov, {4, 3});
+  d["fov2"] = ToNumpy(s.fov2, {4, 3});
+  d["tau"] = ToNumpy(s.tau, {4, 3});
+  d["tau0"] = ToNumpy(s.tau0, {4, 3});
+  d["tau_reg"] = ToNumpy(s.tau_reg, {4, 3});
+  d["delta_R"] = ToNumpy(s.delta_R, {4, 3, 3});
+  d["obj_index"] = py::int_(s.obj_index);
+  return d;
+}
+
 // ---------------------------------------------------------------- docstrings
 
 constexpr const char* kModuleDoc = R"(bopeval: BOP pose-error metrics and protocols in-process.
@@ -521,8 +593,42 @@ to float64; they must be finite and R a rotation (|R^T R - I| and |det R - 1| <=
 results CSV's rule), else ValueError naming the argument. One pose pair gives a float, N give
 an (N,) array.
 
-Functions: mssd, mspd, add, adi, re, te, proj, vsd; Dataset; evaluate (BOP'19), bop24, paper.
+Functions: mssd, mspd, add, adi, re, te, proj, vsd; Dataset; evaluate (BOP'19), bop24, paper;
+MrcNetSampler (MRC-Net training samples of a BOP split on the fly).
 Bad data raises bopeval.InputError (a ValueError) with .file, .line and .field.)";
+
+constexpr const char* kSamplerDoc =
+    R"(MrcNetSampler(dataset_dir, split='train_pbr', *, obj_ids=None, rotation_bins=4608, input_size=64, depth_bins=200, depth_range=(0.2, 5.0), fov_mode='training', min_visib_fract=0.2, box_jitter=0.04, mesh_folder='models')
+
+MRC-Net training samples of a BOP split made on the fly, by the C++ code of `bopeval
+mrcnet-samples` (data_specs/mrcnet_samples.md): sample(i, seed) is row i of the npy files
+that command writes with --seed seed and the same options.
+
+dataset_dir: a BOP dataset folder (e.g. .../lmo); split: a folder of it with
+<scene>/scene_gt.json, scene_gt_info.json (`bopeval gt-info` makes it), scene_camera.json,
+rgb/<im>.png or .jpg, mask_visib/. obj_ids: the decoder order (None: every object of
+models_info.json, read from models_eval/, else mesh_folder/, else models/); every id given
+must be in models_info and have an instance in the split. rotation_bins: K, a HEALPix x Hopf
+grid size (576, 1944, 4608, ...). input_size: S (a multiple of 32; S / 4 xy cells).
+mesh_folder: the meshes obj_<id>.ply (T-LESS: 'models_cad').
+
+Loads the meshes, label tables, renderer and instance list once (GIL released); bad options
+raise ValueError, bad or missing files bopeval.InputError naming the file.
+
+len(sampler): the instances (GT with visib_fract >= min_visib_fract, in scene / image / gt
+order). instances: int32 (N, 4) of scene_id, im_id, gt_id, obj_index. obj_ids: list.
+meta: dict, what samples.json holds (without the seed). sample(i, seed=1): dict of numpy
+arrays (see sample's docstring).)";
+
+constexpr const char* kSampleDoc =
+    R"(sample(i, seed=1) -> dict
+
+Instance i's four in-plane-rotated crops (GIL released; thread-safe):
+img4 uint8 (4, 4, S, S) (B, G, R, box map), render4 uint8 (4, 4, S, S) (stage-2 render, box
+map), mask uint8 (4, C, C), rot_label uint8 (4, K), rot_nearest int32 (4,), fov, fov2, tau,
+tau0, tau_reg float32 (4, 3), delta_R float32 (4, 3, 3), obj_index int. The random box
+jitter and render pose come from a stream of (seed, scene_id, im_id, gt_id). IndexError for
+i outside [0, len); bopeval.InputError for a missing or bad rgb / mask_visib image.)";
 
 constexpr const char* kMssdDoc =
     R"(mssd(R_est, t_est, R_gt, t_gt, pts, syms=None, *, threads=0) -> float | ndarray
@@ -850,6 +956,56 @@ PYBIND11_MODULE(bopeval, m) {
           "depth(scene_id, im_id) -> ndarray (H, W): the test depth in mm, as the errors stage "
           "reads it (float32(raw) * float32(depth_scale)).",
           py::arg("scene_id"), py::arg("im_id"));
+
+  py::class_<MrcNetSampler>(m, "MrcNetSampler", kSamplerDoc)
+      .def(py::init(&MakeSampler), py::arg("dataset_dir"), py::arg("split") = "train_pbr",
+           py::kw_only(), py::arg("obj_ids") = py::none(), py::arg("rotation_bins") = 4608,
+           py::arg("input_size") = 64, py::arg("depth_bins") = 200,
+           py::arg("depth_range") = std::pair<double, double>(0.2, 5.0),
+           py::arg("fov_mode") = "training", py::arg("min_visib_fract") = 0.2,
+           py::arg("box_jitter") = 0.04, py::arg("mesh_folder") = "models")
+      .def("__len__", &MrcNetSampler::num_instances)
+      .def_property_readonly(
+          "instances",
+          [](const MrcNetSampler& s) {
+            const py::ssize_t n = s.num_instances();
+            py::array_t<std::int32_t> a({n, py::ssize_t(4)});
+            for (py::ssize_t i = 0; i < n; ++i) {
+              const MrcNetInstanceRef& r = s.instance(static_cast<int>(i));
+              std::int32_t* row = a.mutable_data() + i * 4;
+              row[0] = r.scene_id;
+              row[1] = r.im_id;
+              row[2] = r.gt_id;
+              row[3] = r.obj_index;
+            }
+            return a;
+          },
+          "int32 (N, 4): scene_id, im_id, gt_id, obj_index of every instance.")
+      .def_property_readonly(
+          "obj_ids", [](const MrcNetSampler& s) { return s.obj_ids(); },
+          "The objects in decoder order (obj_index = position).")
+      .def_property_readonly(
+          "meta", [](const MrcNetSampler& s) { return ToPython(s.Meta()); },
+          "What samples.json holds (format, version, split, input_size, xy_cells, depth_bins, "
+          "depth_range, num_rotation_bins, fov_mode, obj_ids, min_visib_fract, box_jitter, "
+          "num_instances, num_images), without the seed.")
+      .def(
+          "sample",
+          [](const MrcNetSampler& s, int i, std::uint64_t seed) {
+            MrcNetSample out;
+            {
+              py::gil_scoped_release release;
+              out = s.Make(i, seed);
+            }
+            return SampleToDict(s, out);
+          },
+          kSampleDoc, py::arg("i"), py::arg("seed") = 1)
+      .def("__repr__", [](const MrcNetSampler& s) {
+        return "<bopeval.MrcNetSampler " + s.options().dataset_dir.string() + " " +
+               s.options().split + ": " + std::to_string(s.num_instances()) + " instances, K " +
+               std::to_string(s.num_rotation_bins()) + ", S " +
+               std::to_string(s.options().input_size) + ">";
+      });
 
   m.def(
       "vsd",

@@ -1,5 +1,7 @@
 # tests/python tests python/ (the module) with Debian's python3 -m unittest: against the CLI
-# (`bopeval eval`, `bop24`, `paper`, `errors`) on the golden case. Outputs go to the build folder.
+# (`bopeval eval`, `bop24`, `paper`, `errors`) on the golden case, and MrcNetSampler /
+# model_runner/mrcnet/train/bop_samples.py against `bopeval mrcnet-samples` on a synth
+# train_pbr split (its torch part skips without python3-torch). Outputs go to the build folder.
 set(_out ${CMAKE_CURRENT_BINARY_DIR}/python_module_out)
 add_test(NAME python_module
          COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}
