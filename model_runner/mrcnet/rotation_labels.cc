@@ -62,39 +62,69 @@ std::vector<SymmetricBinQuantizer::Match> SymmetricBinQuantizer::AllBins(
   return out;
 }
 
-SymmetricBinQuantizer::Match SymmetricBinQuantizer::Nearest(const Eigen::Matrix3d& R_gt) const {
+SymmetricBinQuantizer::Bounds SymmetricBinQuantizer::ComputeBounds(
+    const Eigen::Matrix3d& R_gt) const {
   const int num_bins = static_cast<int>(bins_.size());
-  std::vector<Eigen::Matrix3d> m(symmetries_.size());
-  std::vector<Eigen::Vector3d> c(symmetries_.size());
-  for (size_t s = 0; s < m.size(); ++s) {
-    m[s] = R_gt * symmetries_[s].R;
-    c[s] = R_gt * symmetries_[s].t;
+  Bounds b;
+  b.m.resize(symmetries_.size());
+  b.c.resize(symmetries_.size());
+  for (size_t s = 0; s < b.m.size(); ++s) {
+    b.m[s] = R_gt * symmetries_[s].R;
+    b.c[s] = R_gt * symmetries_[s].t;
   }
   // Per bin: the symmetry, the mean squared vertex error E (closed form over the subsample)
   // and the lower bound E / U <= mean |e| with U = |delta|_F max|v| + |c| >= max |e|.
-  std::vector<int> sym(num_bins);
-  std::vector<double> lower(num_bins), mean_sq(num_bins);
-  int first = 0;
+  b.sym.resize(num_bins);
+  b.lower.resize(num_bins);
+  b.mean_sq.resize(num_bins);
   for (int k = 0; k < num_bins; ++k) {
-    const int s = BestSymmetry(k, m);
-    const Eigen::Matrix3d delta = m[s] - bins_[k];
+    const int s = BestSymmetry(k, b.m);
+    const Eigen::Matrix3d delta = b.m[s] - bins_[k];
     const double e = std::max(0.0, (delta * sub_sigma_ * delta.transpose()).trace() +
-                                       2.0 * c[s].dot(delta * sub_mean_) + c[s].squaredNorm());
-    const double u = delta.norm() * sub_radius_ + c[s].norm();
-    sym[k] = s;
-    mean_sq[k] = e;
-    lower[k] = u > 0 ? e / u : 0.0;
-    if (e < mean_sq[first]) first = k;
+                                       2.0 * b.c[s].dot(delta * sub_mean_) + b.c[s].squaredNorm());
+    const double u = delta.norm() * sub_radius_ + b.c[s].norm();
+    b.sym[k] = s;
+    b.mean_sq[k] = e;
+    b.lower[k] = u > 0 ? e / u : 0.0;
   }
-  Match best{first, Distance(m[sym[first]] - bins_[first], c[sym[first]]), sym[first]};
+  return b;
+}
+
+// Slack for the rounding of the closed form: pruning stays exact.
+static bool SurelyAbove(double lower, double bound) { return lower > bound * (1.0 + 1e-9) + 1e-12; }
+
+SymmetricBinQuantizer::Match SymmetricBinQuantizer::Nearest(const Eigen::Matrix3d& R_gt) const {
+  const int num_bins = static_cast<int>(bins_.size());
+  const Bounds b = ComputeBounds(R_gt);
+  int first = 0;
+  for (int k = 0; k < num_bins; ++k)
+    if (b.mean_sq[k] < b.mean_sq[first]) first = k;
+  Match best{first, Distance(b.m[b.sym[first]] - bins_[first], b.c[b.sym[first]]), b.sym[first]};
   for (int k = 0; k < num_bins; ++k) {
-    if (k == first) continue;
-    // Slack for the rounding of the closed form: pruning stays exact.
-    if (lower[k] > best.distance * (1.0 + 1e-9) + 1e-12) continue;
-    const double d = Distance(m[sym[k]] - bins_[k], c[sym[k]]);
-    if (d < best.distance || (d == best.distance && k < best.bin)) best = {k, d, sym[k]};
+    if (k == first || SurelyAbove(b.lower[k], best.distance)) continue;
+    const double d = Distance(b.m[b.sym[k]] - bins_[k], b.c[b.sym[k]]);
+    if (d < best.distance || (d == best.distance && k < best.bin)) best = {k, d, b.sym[k]};
   }
   return best;
+}
+
+std::vector<SymmetricBinQuantizer::Match> SymmetricBinQuantizer::AllBinsWithin(
+    const Eigen::Matrix3d& R_gt, double cutoff, int min_exact) const {
+  const int num_bins = static_cast<int>(bins_.size());
+  const Bounds b = ComputeBounds(R_gt);
+  std::vector<Match> out(num_bins);
+  int within = 0;
+  for (int k = 0; k < num_bins; ++k) {
+    const int s = b.sym[k];
+    if (SurelyAbove(b.lower[k], cutoff)) {
+      out[k] = {k, INFINITY, s};
+      continue;
+    }
+    out[k] = {k, Distance(b.m[s] - bins_[k], b.c[s]), s};
+    within += out[k].distance <= cutoff;
+  }
+  if (within < min_exact) return AllBins(R_gt);
+  return out;
 }
 
 std::vector<float> SoftRotationLabels(const std::vector<SymmetricBinQuantizer::Match>& bins,

@@ -39,6 +39,11 @@ class SymmetricBinQuantizer {
   Match Nearest(const Eigen::Matrix3d& R_gt) const;
   // Every bin's d_k and chosen symmetry (the soft labels need all of them).
   std::vector<Match> AllBins(const Eigen::Matrix3d& R_gt) const;
+  // AllBins, but d_k = +inf for the bins whose closed-form lower bound (as Nearest's) shows
+  // d_k > cutoff; every other d_k exact (AllBins's value), every symmetry AllBins's. When fewer
+  // than min_exact bins come out with d_k <= cutoff, AllBins itself: so the min_exact nearest
+  // bins (and their order, ties by index) are always exact.
+  std::vector<Match> AllBinsWithin(const Eigen::Matrix3d& R_gt, double cutoff, int min_exact) const;
 
   const std::vector<Pose>& symmetries() const { return symmetries_; }
   const Points3& vertices() const { return vertices_; }  // the subsample d_k averages over
@@ -48,6 +53,15 @@ class SymmetricBinQuantizer {
   // Symmetry choice for bin k given M_s = R_gt R_s (3x3 blocks of m, one per symmetry).
   int BestSymmetry(int k, const std::vector<Eigen::Matrix3d>& m) const;
   double Distance(const Eigen::Matrix3d& delta, const Eigen::Vector3d& c) const;
+  // Per bin: the symmetry, the closed-form mean squared vertex error and the lower bound of
+  // d_k; m[s] = R_gt R_s, c[s] = R_gt t_s.
+  struct Bounds {
+    std::vector<Eigen::Matrix3d> m;
+    std::vector<Eigen::Vector3d> c;
+    std::vector<int> sym;
+    std::vector<double> lower, mean_sq;
+  };
+  Bounds ComputeBounds(const Eigen::Matrix3d& R_gt) const;
 
   std::vector<Eigen::Matrix3d> bins_;      // R_k
   std::vector<Eigen::Matrix3d> bins_sig_;  // R_k Sigma (tr(Sigma R_k^T M) = <M, R_k Sigma>_F)

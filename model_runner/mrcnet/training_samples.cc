@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kCrops = 4;  // the four in-plane rotations
+constexpr int kCrops = 4;             // the four in-plane rotations
+constexpr double kLabelSigma = 0.03;  // of the diameter: the soft labels' sigma (the paper's)
 
 // A .npy file (format 1.0): magic, header dict padded to a multiple of 64 bytes, raw data.
 void WriteNpy(const fs::path& path, const std::string& dtype, const std::vector<long>& shape,
@@ -355,8 +356,12 @@ MrcNetSample MrcNetSampler::Impl::MakeOne(int i, const FloatImage& bgr, std::uin
     const Pose gt{Rz * inst.gt.cam_from_model.R, Rz * inst.gt.cam_from_model.t};
     const Eigen::Vector3d tau = EncodeSite(gt.t, g.K_roi, S);
     for (int c = 0; c < 3; ++c) s.tau.push_back(static_cast<float>(tau[c]));
-    const std::vector<SymmetricBinQuantizer::Match> d = quantizer.AllBins(gt.R);
-    const std::vector<float> labels = SoftRotationLabels(d, diameters.at(inst.gt.obj_id));
+    // d_k only where the label byte can be non-zero (and for the 8 nearest): 255 exp(-d_k /
+    // sigma) rounds to 0 for d_k > sigma ln(510); the margin covers the float rounding.
+    const double diameter = diameters.at(inst.gt.obj_id);
+    const std::vector<SymmetricBinQuantizer::Match> d = quantizer.AllBinsWithin(
+        gt.R, kLabelSigma * diameter * std::log(510.0) * (1.0 + 1e-6), std::min(8, Kb));
+    const std::vector<float> labels = SoftRotationLabels(d, diameter, kLabelSigma);
     int nearest = 0;
     for (int j = 0; j < Kb; ++j) {
       s.rot_label[static_cast<size_t>(k) * Kb + j] = ToByte(255.0 * labels[j]);

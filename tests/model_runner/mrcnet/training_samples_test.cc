@@ -11,6 +11,8 @@
 #include <tbb/global_control.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -21,10 +23,13 @@
 
 #include "core/input_error.h"
 #include "dataset/json_io.h"
+#include "dataset/model.h"
 #include "dataset/scene.h"
 #include "model_runner/mrcnet/crop.h"
 #include "model_runner/mrcnet/site.h"
+#include "model_runner/mrcnet/so3_grid.h"
 #include "synth/synth.h"
+#include "synth/synth_random.h"
 #include "tests/test_support.h"
 
 namespace bopeval {
@@ -269,6 +274,55 @@ TEST_F(TrainingSamples, BadSplitsAndObjectsAreRefused) {
                 scene / "scene_gt_info.json");
   o.mesh_folder = "models_cad";
   EXPECT_NE(InputErrorOf([&] { MrcNetSampler s(o); }).find("mesh_folder"), std::string::npos);
+}
+
+// AllBinsWithin (the samples' pruned d_k) against AllBins: the same label bytes, nearest bin,
+// 8 nearest in order and their symmetries, for every object of the split (symmetric ones too)
+// at K = 4608.
+TEST_F(TrainingSamples, PrunedLabelsEqualTheFullOnes) {
+  const So3Grid grid(So3Grid::NsideForBins(4608));
+  const fs::path root = dir_->path() / "synth";
+  const std::map<int, ModelInfo> infos = LoadModelsInfo(root / "models_eval" / "models_info.json");
+  SynthRng rng(5);
+  int pruned = 0, total = 0;
+  for (const auto& [id, info] : infos) {
+    const SymmetricBinQuantizer q(
+        grid, LoadPlyModel(root / "models" / fmt::format("obj_{:06d}.ply", id), id), info, 200);
+    const double cutoff = 0.03 * info.diameter * std::log(510.0) * (1.0 + 1e-6);
+    for (int t = 0; t < 6; ++t) {
+      const Eigen::Matrix3d R =
+          Eigen::Quaterniond(rng.Normal(0, 1), rng.Normal(0, 1), rng.Normal(0, 1), rng.Normal(0, 1))
+              .normalized()
+              .toRotationMatrix();
+      const auto all = q.AllBins(R), within = q.AllBinsWithin(R, cutoff, 8);
+      const auto la = SoftRotationLabels(all, info.diameter),
+                 lw = SoftRotationLabels(within, info.diameter);
+      auto order = [](const std::vector<SymmetricBinQuantizer::Match>& d) {
+        std::vector<int> o(d.size());
+        for (size_t j = 0; j < o.size(); ++j) o[j] = static_cast<int>(j);
+        std::partial_sort(o.begin(), o.begin() + 8, o.end(), [&](int a, int c) {
+          return d[a].distance < d[c].distance || (d[a].distance == d[c].distance && a < c);
+        });
+        o.resize(8);
+        return o;
+      };
+      const std::vector<int> oa = order(all), ow = order(within);
+      EXPECT_EQ(oa, ow) << id;
+      for (int k : oa) {
+        EXPECT_EQ(all[k].distance, within[k].distance);
+        EXPECT_EQ(all[k].symmetry, within[k].symmetry);
+      }
+      for (size_t k = 0; k < all.size(); ++k) {
+        const auto byte = [](float v) {
+          return static_cast<int>(std::clamp(std::nearbyint(255.0 * v), 0.0, 255.0));
+        };
+        EXPECT_EQ(byte(la[k]), byte(lw[k])) << id << " bin " << k;
+        pruned += std::isinf(within[k].distance);
+        ++total;
+      }
+    }
+  }
+  EXPECT_GT(pruned, total / 4);  // the pruning does something (46 % of the bins here)
 }
 
 TEST_F(TrainingSamples, BadOptionsAreRefused) {
