@@ -50,6 +50,7 @@ std::string RunSynth(const SynthCommandArgs& a) {
   so.num_objects = a.objects;
   so.split = a.split;
   so.random_appearance = a.random_appearance;
+  so.poses = a.poses;
   if (!a.layout.empty()) return RunSynthLayout(a, so);
   auto t0 = Clock::now();
   const SynthDatasetInfo info = WriteSynthDataset(out, a.dataset, so);
@@ -134,6 +135,11 @@ class SynthCommand : public Command {
         ->capture_default_str();
     app_->add_flag("--random-appearance", args_.random_appearance,
                    "Training look: random light, background and object tint per image");
+    app_->add_option("--poses", args_.poses,
+                     "Object orientations: uniform (over SO(3)) or resting (upright on a table "
+                     "seen from 25-85 degrees above, as in LM-O or YCB-V)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"uniform", "resting"}));
     app_->add_option("--layout", args_.layout,
                      "A dataset in a multi-sensor layout with bop_toolkit's ids: hot3d, ipd, "
                      "xyzibd, itoddmv (DIR/<layout>/, DIR/results/synth_<layout>-test.csv)");

@@ -26,6 +26,7 @@ struct SynthCommandArgs {
   int objects = 6;
   std::string split = "test";
   bool random_appearance = false;
+  std::string poses = "uniform";  // uniform or resting (synth/synth.h)
   // hot3d, ipd, xyzibd, itoddmv: the dataset in that multi-sensor layout (synth/synth_layouts.h)
   std::string layout;
   bool quiet = false;

@@ -42,6 +42,8 @@ struct SceneSetup {
   Eigen::Vector3d plane_u = Eigen::Vector3d::UnitX();        // in-plane axes (texture)
   Eigen::Vector3d plane_v = Eigen::Vector3d::UnitY();
   Eigen::Vector3d light = -Eigen::Vector3d::UnitZ();  // unit, from the surface to the light
+  // poses "resting": the table's frame in the camera (columns: plane_u, plane_v, plane_normal).
+  Eigen::Matrix3d cam_from_table = Eigen::Matrix3d::Identity();
 };
 
 SceneSetup MakeSceneSetup(const SynthOptions& opt, int scene_id) {
@@ -68,6 +70,41 @@ SceneSetup MakeSceneSetup(const SynthOptions& opt, int scene_id) {
   const double light_x = rng.Uniform(-0.5, 0.5);
   s.light = Eigen::Vector3d(light_x, light_y, -1.0).normalized();
   return s;
+}
+
+// The scene of one image: the scene's own, or for poses "resting" with this image's table as
+// the background plane (a stream of its own, so uniform poses keep their bytes).
+SceneSetup ImageScene(const SynthOptions& opt, const SceneSetup& scene, std::uint64_t im_id) {
+  SceneSetup s = scene;
+  if (opt.poses != "resting") return s;
+  SynthRng rng(
+      StreamSeed(opt.seed, kTableStream, static_cast<std::uint64_t>(scene.scene_id), im_id));
+  const double deg = std::numbers::pi / 180.0;
+  const double elevation =
+      rng.Uniform(opt.resting_elevation_deg[0], opt.resting_elevation_deg[1]) * deg;
+  const double roll = rng.Uniform(-opt.resting_roll_deg, opt.resting_roll_deg) * deg;
+  const Eigen::Matrix3d Rr = RotZ(roll);
+  const Eigen::Vector3d normal =
+      Rr * Eigen::Vector3d(0.0, -std::cos(elevation), -std::sin(elevation));
+  const Eigen::Vector3d u = Rr * Eigen::Vector3d::UnitX();
+  s.plane_normal = normal;
+  s.plane_u = u;
+  s.plane_v = normal.cross(u);
+  s.cam_from_table.col(0) = s.plane_u;
+  s.cam_from_table.col(1) = s.plane_v;
+  s.cam_from_table.col(2) = s.plane_normal;
+  return s;
+}
+
+// An object's orientation: uniform over SO(3), or upright on the image's table.
+Eigen::Matrix3d ObjectRotation(const SynthOptions& opt, const SceneSetup& scene, SynthRng& rng) {
+  if (opt.poses != "resting") return rng.Rotation();
+  const double deg = std::numbers::pi / 180.0;
+  const double yaw = rng.Uniform(-180.0, 180.0) * deg;
+  const double tilt = rng.Uniform(0.0, opt.resting_tilt_deg) * deg;
+  const double tilt_dir = rng.Uniform(-180.0, 180.0) * deg;
+  const Eigen::Vector3d axis(std::cos(tilt_dir), std::sin(tilt_dir), 0.0);
+  return scene.cam_from_table * Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * RotZ(yaw);
 }
 
 // The scene's camera-frame point at pixel (u, v) and depth z.
@@ -110,7 +147,7 @@ std::vector<Placed> PlaceInstances(const SynthOptions& opt, const SceneSetup& sc
                                 : fresh[rng.UniformInt(0, static_cast<int>(fresh.size()) - 1)];
     }
     const SynthObject& obj = objects[obj_index];
-    const Eigen::Matrix3d R = rng.Rotation();
+    const Eigen::Matrix3d R = ObjectRotation(opt, scene, rng);
     enum Mode { kRegular, kOccluder, kTruncated } mode = kRegular;
     if (k > 0 && rng.Bernoulli(opt.occlusion_prob)) {
       mode = kOccluder;
@@ -215,8 +252,10 @@ struct Context {
   fs::path split_dir;
 };
 
-ImageResult MakeImage(const Context& ctx, const SceneSetup& scene, int im_id, int global_image) {
+ImageResult MakeImage(const Context& ctx, const SceneSetup& scene_setup, int im_id,
+                      int global_image) {
   const SynthOptions& opt = ctx.opt;
+  const SceneSetup scene = ImageScene(opt, scene_setup, static_cast<std::uint64_t>(im_id));
   const int W = opt.width, H = opt.height;
   const size_t n_px = static_cast<size_t>(W) * H;
   const Eigen::Matrix3d& K = scene.camera.K;
@@ -427,8 +466,21 @@ std::vector<int> SynthSymmetricObjIds(int num_objects) {
   return ids;
 }
 
+void SynthOptions::Check() const {
+  if (poses != "uniform" && poses != "resting")
+    throw std::invalid_argument("synth: poses must be uniform or resting, got '" + poses + "'");
+  if (!(resting_elevation_deg[0] >= 0.0 && resting_elevation_deg[0] <= resting_elevation_deg[1] &&
+        resting_elevation_deg[1] <= 90.0) ||
+      !(resting_roll_deg >= 0.0 && resting_roll_deg <= 180.0) ||
+      !(resting_tilt_deg >= 0.0 && resting_tilt_deg <= 90.0))
+    throw std::invalid_argument(
+        "synth: resting elevations must be 0 <= low <= high <= 90 degrees, roll in [0, 180] and "
+        "tilt in [0, 90]");
+}
+
 SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
                                    const std::string& dataset_name, const SynthOptions& opt) {
+  opt.Check();
   // The name goes into result file names METHOD_DATASET-SPLIT.csv.
   if (dataset_name.empty() || dataset_name.find_first_of("/_-.") != std::string::npos)
     throw std::invalid_argument(
@@ -547,6 +599,7 @@ SynthDatasetInfo WriteSynthDataset(const fs::path& out_datasets_path,
   meta["height"] = opt.height;
   meta["split"] = opt.split;
   if (opt.random_appearance) meta["random_appearance"] = true;
+  if (opt.poses != "uniform") meta["poses"] = opt.poses;
   meta["vsd_delta"] = info.vsd_delta;
   meta["obj_ids"] = IntList(info.obj_ids);
   meta["symmetric_obj_ids"] = IntList(info.symmetric_obj_ids);

@@ -73,6 +73,17 @@ struct SynthOptions {
   // and a random brightness and tint of each object instance, from a stream of its own (off:
   // the per-scene light and grey checker of a test split, byte for byte as before).
   bool random_appearance = false;
+  // Object orientations: "uniform" (uniform over SO(3)) or "resting" (as in LM-O or YCB-V:
+  // every object upright on a table, its model +z along the table normal with up to
+  // resting_tilt_deg of tilt, any turn about the normal; per image the camera looks at the
+  // table from an elevation in [resting_elevation_deg[0], [1]] above it, its image up along the
+  // table's up to within resting_roll_deg, and the background plane is that table).
+  std::string poses = "uniform";
+  double resting_elevation_deg[2] = {25.0, 85.0};
+  double resting_roll_deg = 15.0;
+  double resting_tilt_deg = 5.0;
+  // Throws std::invalid_argument for an unknown poses value or ranges out of order.
+  void Check() const;
 };
 
 // What WriteSynthDataset wrote, and how to evaluate it.

@@ -29,6 +29,7 @@ enum SynthStreamTag : std::uint64_t {
   kLayoutStream = 2,
   kDepthNoiseStream = 3,
   kAppearanceStream = 4,
+  kTableStream = 5,
   kPredictionStream = 11,
   kShuffleStream = 12,
   kDetectionStream = 13,
