@@ -308,7 +308,7 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, boo
     const auto t0 = Clock::now();
     fs::remove_all(m.export_dir);
     RunProcess({py.string(), export_py.string(), "--checkpoint", m.checkpoint.string(), "--dataset",
-                "synth", "--out", m.export_dir.string(), "--compact"});
+                "synth", "--out", m.export_dir.string(), "--compact", "--quiet"});
     WriteFileAtomic(m.export_dir / "done", "exported\n");
     m.export_s = Since(t0);
   }

@@ -53,3 +53,17 @@ bopeval_add_test(mrcnet_trained_test
   SOURCES mrcnet/mrcnet_trained_test.cc
   LIBS bopeval_dataset fmt::fmt)
 add_dependencies(mrcnet_trained_test bopeval)
+
+# The training script and the export of its checkpoints (model_runner/mrcnet/train,
+# model_runner/mrcnet/export; Debian's python3-torch and python3-onnx, installed by .ci/setup):
+# training forward against inference forward, the correlation's backward, determinism, exact
+# resume, the on-the-fly loader against the samples cache, bad input.
+if(TARGET bopeval_python)
+  set(_train_out ${CMAKE_CURRENT_BINARY_DIR}/train_mrcnet_out)
+  add_test(NAME train_mrcnet
+           COMMAND ${Python3_EXECUTABLE} -m unittest discover -s
+                   ${CMAKE_CURRENT_SOURCE_DIR}/mrcnet -p "train_mrcnet_test.py" -v)
+  set_tests_properties(train_mrcnet PROPERTIES
+    ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:bopeval_python>;BOPEVAL_BINARY=$<TARGET_FILE:bopeval>;BOPEVAL_TEST_OUT=${_train_out}"
+    TIMEOUT 900)
+endif()

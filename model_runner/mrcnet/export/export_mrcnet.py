@@ -30,6 +30,7 @@ import math
 import os
 import struct
 import sys
+import warnings
 import zlib
 
 import numpy as np
@@ -54,7 +55,15 @@ TRUNK2_IN = ['feat_x4', 'feat_x8', 'feat_x16', 'synt_x4', 'fov2']
 def export(module, inputs, names_in, names_out, path, opset):
     Flags.onnx_safe = True
     try:
-        with torch.no_grad():
+        # Warnings that say what the graph is by design: the tracer's Python numbers from
+        # tensor shapes (the ASPP size, the correlation's window) are constants (one graph per
+        # batch size and input size); instance_norm runs with batch statistics (train=True:
+        # the BatchStatNorm rewrite); strided Slices are not constant-folded.
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter('ignore', torch.jit.TracerWarning)
+            warnings.filterwarnings('ignore', message='Constant folding - Only steps=1')
+            warnings.filterwarnings('ignore', message=".*operator 'instance_norm' is set to "
+                                    'train=True')
             torch.onnx.export(module, tuple(inputs), path, input_names=names_in,
                               output_names=names_out, opset_version=opset,
                               do_constant_folding=True)
@@ -70,7 +79,8 @@ def trace(module, inputs, path):
     that a decoder keeps only its object's CondConv weights. Returns the file name."""
     Flags.onnx_safe = False
     module = module.eval()
-    with torch.no_grad():
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter('ignore', torch.jit.TracerWarning)
         tr = torch.jit.trace(module, tuple(inputs), check_trace=False)
         tr = torch.jit.freeze(tr.eval())
         ref_out = module(*inputs)
@@ -206,6 +216,25 @@ def load_checkpoint(net, path):
     sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
     sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
     net.load_state_dict(sd, strict=True)
+
+
+def checkpoint_mismatch(net, path):
+    """'' when the checkpoint's tensors have the names and shapes of net, else the first
+    difference in words (before anything is written)."""
+    ck = torch.load(path, map_location='cpu')
+    sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
+    if not isinstance(sd, dict):
+        return 'not a state_dict or a checkpoint with a "network" entry'
+    sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
+    want = net.state_dict()
+    for k, v in want.items():
+        if k not in sd:
+            return f'no tensor {k}'
+        if tuple(sd[k].shape) != tuple(v.shape):
+            return (f'tensor {k} has shape {list(sd[k].shape)}, the network expects '
+                    f'{list(v.shape)}')
+    extra = sorted(set(sd) - set(want))
+    return f'unexpected tensor {extra[0]}' if extra else ''
 
 
 def checkpoint_meta(path):
@@ -476,7 +505,13 @@ def main():
     ap.add_argument('--layout', default='split', choices=['split', 'monolithic', 'both'])
     ap.add_argument('--batch-sizes', default='1,4')
     ap.add_argument('--objects', default='', help='comma-separated obj_ids (default: all)')
-    ap.add_argument('--num-rotation-bins', type=int, default=4608)
+    ap.add_argument('--num-rotation-bins', type=int, default=None,
+                    help='K of an official checkpoint (default 4608); for a checkpoint of '
+                         'train_mrcnet.py it must match the checkpoint when given')
+    ap.add_argument('--input-size', type=int, default=None,
+                    help='S of an official checkpoint (default 256); for a checkpoint of '
+                         'train_mrcnet.py it must match the checkpoint when given')
+    ap.add_argument('--quiet', action='store_true', help='do not print the model.json paths')
     ap.add_argument('--opset', type=int, default=11)
     ap.add_argument('--torchscript', action='store_true',
                     help='also write TorchScript traces of the split layout')
@@ -503,22 +538,38 @@ def main():
         return
     if not (a.checkpoint and a.dataset and a.out):
         ap.error('--checkpoint, --dataset and --out are required (or --fixture DIR)')
+    if a.num_rotation_bins is not None and a.num_rotation_bins not in (576, 1944, 4608):
+        ap.error(f'--num-rotation-bins: K must be 576, 1944 or 4608, got {a.num_rotation_bins}')
+    if a.input_size is not None and (a.input_size < 32 or a.input_size % 32):
+        ap.error(f'--input-size: a positive multiple of 32, got {a.input_size}')
+    if not os.path.isfile(a.checkpoint):
+        ap.error(f'--checkpoint {a.checkpoint}: not found')
     meta = checkpoint_meta(a.checkpoint)
     extra, depth_range = None, None
     if meta:  # a bopeval-trained checkpoint: its own widths, objects, bins and input switches
         obj_list = list(meta['obj_ids'])
         wd = Widths(**{k: tuple(v) if k == 'blocks' else v for k, v in meta['widths'].items()})
+        for opt, given, have in (('--num-rotation-bins', a.num_rotation_bins, wd.n_rot),
+                                 ('--input-size', a.input_size, wd.input_size)):
+            if given is not None and given != have:
+                ap.error(f'{a.checkpoint}: the checkpoint is a network of {opt[2:]} {have}, '
+                         f'{opt} says {given}')
         depth_range = list(meta['depth_range'])
         extra = dict(fov_mode=meta['fov_mode'], persp_correction=meta['persp_correction'],
                      training=meta.get('training', {}))
     else:
         obj_list = ref.object_list(a.dataset)
-        wd = Widths.official(len(obj_list), a.num_rotation_bins)
+        wd = Widths.official(len(obj_list), a.num_rotation_bins or 4608)
+        wd.input_size = a.input_size or 256
     objects = [int(v) for v in a.objects.split(',') if v] or obj_list
     for o in objects:
         if o not in obj_list:
             ap.error(f'object {o} is not an object of {a.dataset}: {obj_list}')
     net = MRCNet(wd).eval()
+    mismatch = checkpoint_mismatch(net, a.checkpoint)
+    if mismatch:
+        ap.error(f'{a.checkpoint}: {mismatch} (K = {wd.n_rot}, input size {wd.input_size}, '
+                 f'{len(obj_list)} objects; see --num-rotation-bins, --input-size)')
     load_checkpoint(net, a.checkpoint)
     layouts = ['monolithic', 'split'] if a.layout == 'both' else [a.layout]
     bs = [int(v) for v in a.batch_sizes.split(',')]
@@ -530,8 +581,9 @@ def main():
             for f in sorted(os.listdir(d)):
                 if f.endswith('.onnx'):
                     compact_onnx(os.path.join(d, f))
-    for k, v in written.items():
-        print(f'{k}: {v}/model.json')
+    if not a.quiet:
+        for k, v in written.items():
+            print(f'{k}: {v}/model.json')
 
 
 if __name__ == '__main__':

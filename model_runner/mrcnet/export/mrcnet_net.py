@@ -69,12 +69,12 @@ class BatchStatNorm(nn.Module):
     def forward(self, x):
         g = Flags.bn_group
         if not Flags.onnx_safe and g > 0 and x.shape[0] > g:
+            # Statistics over each run of g samples: instance norm of a (n / g, c, g h, w) view
+            # (one fused op instead of mean, var and four element-wise passes).
             n, c, h, w = x.shape
-            xg = x.view(n // g, g, c, h, w)
-            mean = xg.mean(dim=(1, 3, 4), keepdim=True)
-            var = xg.var(dim=(1, 3, 4), unbiased=False, keepdim=True)
-            y = ((xg - mean) / torch.sqrt(var + self.eps)).view(n, c, h, w)
-            return y * self.weight.view(1, -1, 1, 1) + self.bias.view(1, -1, 1, 1)
+            y = x.view(n // g, g, c, h, w).transpose(1, 2).reshape(n // g, c, g * h, w)
+            y = F.instance_norm(y, weight=self.weight, bias=self.bias, eps=self.eps)
+            return y.view(n // g, c, g, h, w).transpose(1, 2).reshape(n, c, h, w)
         if not Flags.onnx_safe:
             return F.batch_norm(x, None, None, self.weight, self.bias, True, 0.0, self.eps)
         n, c, h, w = x.shape
@@ -143,7 +143,19 @@ class ASPP(nn.Module):
             pooled = F.interpolate(pooled, scale_factor=(float(h), float(w)), mode='nearest')
         else:
             pooled = pooled.repeat(1, 1, h, w)
+        if Flags.bn_group > 0:  # training
+            return torch.cat([x, pooled] + [self._dilated(c, x) for c in self.convs], dim=1)
         return torch.cat([x, pooled] + [c(x) for c in self.convs], dim=1)
+
+    @staticmethod
+    def _dilated(c, x):
+        """c(x); a 3x3 tap at a dilation >= the map's size reads only zero padding, so there
+        the conv is the centre tap alone (at 64 px: 4 of the 6 rates on the 4 x 4 map, a third
+        of the ASPP arithmetic)."""
+        r = c.conv.dilation[0]
+        if r < x.shape[-2] or r < x.shape[-1]:
+            return c(x)
+        return c.relu(c.norm(F.conv2d(x, c.conv.weight[:, :, 1:2, 1:2])))
 
 
 class CondConv(nn.Module):
@@ -229,6 +241,38 @@ class Backbone(nn.Module):
         return self.decode(*self.encode(x), obj)
 
 
+class _CorrelationFn(torch.autograd.Function):
+    """The 121 shifted channel sums of Correlation (training), with a hand-written backward
+    that saves only the two inputs: F.unfold materialised N*C*121*H*W floats (270 MB at 128
+    crops of 64 px) and autograd kept as many again, so the step went to memory traffic.
+    Forward sums in the same order as the loop of the export path (same values)."""
+
+    @staticmethod
+    def forward(ctx, a, b):
+        ctx.save_for_backward(a, b)
+        n, c, h, w = a.shape
+        out = a.new_empty(n, PATCH * PATCH, h, w)
+        prod = torch.empty_like(a)
+        for dy in range(PATCH):
+            for dx in range(PATCH):
+                torch.mul(a, b[:, :, dy:dy + h, dx:dx + w], out=prod)
+                torch.sum(prod, 1, out=out[:, dy * PATCH + dx])
+        return out
+
+    @staticmethod
+    def backward(ctx, g):
+        a, b = ctx.saved_tensors
+        h, w = a.shape[-2:]
+        ga, gb = torch.zeros_like(a), torch.zeros_like(b)
+        g = g.contiguous()
+        for dy in range(PATCH):
+            for dx in range(PATCH):
+                gd = g[:, dy * PATCH + dx:dy * PATCH + dx + 1]
+                ga.addcmul_(gd, b[:, :, dy:dy + h, dx:dx + w])
+                gb[:, :, dy:dy + h, dx:dx + w].addcmul_(gd, a)
+        return ga, gb
+
+
 class Correlation(nn.Module):
     def __init__(self, cin, dim):
         super().__init__()
@@ -240,10 +284,9 @@ class Correlation(nn.Module):
         a = self.proj_in(synt)
         b = self.pad(self.proj_in(real))
         h, w = a.shape[-2:]
-        if Flags.bn_group > 0:  # training: one unfold (the same sums, much faster backward)
-            n, c = a.shape[:2]
-            win = F.unfold(b, PATCH).view(n, c, PATCH * PATCH, h, w)
-            return (win * a[:, :, None]).sum(1) / math.sqrt(self.feature_dim)
+        if Flags.bn_group > 0:  # training: the same sums, a backward without big buffers
+            return _CorrelationFn.apply(a.contiguous(), b.contiguous()) / math.sqrt(
+                self.feature_dim)
         outs = []
         for dy in range(PATCH):
             for dx in range(PATCH):
