@@ -71,7 +71,8 @@ void Command::AddShardOptions() {
 }
 
 std::optional<ShardRun> Command::ShardRunOf() const {
-  if (shard_.empty()) return std::nullopt;
+  // Given empty (`--shard ''`) is an error (ParseShard), not an unsharded run.
+  if (shard_.empty() && app_->count("--shard") == 0) return std::nullopt;
   ShardRun r;
   r.shard = ParseShard(shard_);
   if (!merge_parts_.empty()) throw std::invalid_argument("--shard: not with --merge-parts");
@@ -88,12 +89,16 @@ std::optional<ShardRun> Command::ShardRunOf() const {
 }
 
 std::optional<std::filesystem::path> Command::MergeParts() const {
-  if (merge_parts_.empty()) return std::nullopt;
+  if (merge_parts_.empty()) {
+    if (app_->count("--merge-parts") > 0)
+      throw std::invalid_argument("--merge-parts: empty (the parts folder of a sharded run)");
+    return std::nullopt;
+  }
   return std::filesystem::path(merge_parts_);
 }
 
 void Command::CheckOneResultsFile(size_t n) const {
-  if (n != 1 && (!shard_.empty() || !merge_parts_.empty()))
+  if (n != 1 && (app_->count("--shard") > 0 || app_->count("--merge-parts") > 0))
     throw std::invalid_argument(fmt::format(
         "--shard: takes one --results file (got {}); shard each result file on its own", n));
 }

@@ -1,10 +1,14 @@
 // `bopeval merge PARTS`: the outputs of a sharded run (`--shard K/N` of run, eval, errors,
 // bop24 or paper) from its parts folder, byte for byte those of the unsharded run. The parts
-// are checked (eval/shard_parts.h: all N present, one run, the same input file) and the
-// command is replayed from the manifest — same arguments, same working folder — with its
-// results taken from the parts instead of computed.
+// are checked (eval/shard_parts.h: all N present, their files as listed, one run, the same
+// input file, the run's units, the run's records) and the command is replayed from the
+// manifest — same arguments, same working folder — with its results taken from the parts
+// instead of computed. The outputs go where the merge's own command line says (--out, by
+// default beside the parts folder), never where the manifest says, and no plugin of the
+// manifest is loaded.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -18,6 +22,29 @@
 namespace bopeval {
 namespace {
 
+// `args` (the manifest's command line) without the options that choose what the merge runs
+// or where it writes — those come from the merge's own command line — or that the merge sets.
+std::vector<std::string> ReplayArgs(const std::vector<std::string>& args, bool* eval) {
+  const std::vector<std::string> with_value = {"--out",   "--eval-out", "--plugin",
+                                               "--shard", "--threads",  "--merge-parts"};
+  std::vector<std::string> out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool drop = a == "--quiet" || a == "-q";
+    for (const std::string& o : with_value) {
+      if (a == o) {
+        drop = true;
+        ++i;  // and its value
+        break;
+      }
+      if (a.rfind(o + "=", 0) == 0) drop = true;
+    }
+    if (a == "--eval") *eval = true;
+    if (!drop) out.push_back(a);
+  }
+  return out;
+}
+
 class MergeCommand : public Command {
  public:
   explicit MergeCommand(CLI::App* parent)
@@ -28,36 +55,53 @@ class MergeCommand : public Command {
                      "<out.csv>.parts (run), holding K-of-N folders")
         ->required();
     app_->add_option("--out", out_,
-                     "Output as the command's --out (default: the --out the shards were given)");
+                     "Output as the command's --out (default: where the parts folder lies: its "
+                     "parent folder, or for run the CSV the parts folder is named after)");
+    app_->add_option("--eval-out", eval_out_,
+                     "run --eval: the output folder of the evaluation (default: eval)");
     AddThreadsAndQuiet();
   }
 
  private:
   int Execute() override {
     namespace fs = std::filesystem;
-    const fs::path parts = fs::absolute(parts_);
-    const PartSet set = LoadPartSet(parts);
+    fs::path parts = fs::absolute(parts_).lexically_normal();
+    if (parts.filename().empty()) parts = parts.parent_path();  // a trailing '/'
+    const PartSet set = LoadPartSet(parts);                     // the manifests' fields checked
     const Json& m = set.manifests.front();
-    const std::string file = (set.parts.front() / kPartManifestName).string();
-    const std::string command = JsonMember(m, "command", file, "").get<std::string>();
-    const Json& jargs = JsonMember(m, "args", file, "");
-    const std::string cwd = JsonMember(m, "cwd", file, "").get<std::string>();
+    const std::string file = set.ManifestFile(0);
+    const std::string command = m["command"].get<std::string>();
+    const std::string cwd = m["cwd"].get<std::string>();
     const std::vector<std::string> known = {"run", "eval", "errors", "bop24", "paper"};
-    if (!jargs.is_array() || jargs.empty() || jargs[0] != command ||
-        std::find(known.begin(), known.end(), command) == known.end())
-      throw InputError(file, 0, "command", fmt::format("'{}' is not a shardable command", command));
-    std::vector<std::string> args;
-    for (size_t i = 0; i < jargs.size(); ++i) {
-      const std::string a = jargs[i].get<std::string>();
-      if (!out_.empty() && (a == "--out" || a.rfind("--out=", 0) == 0)) {
-        if (a == "--out") ++i;  // replaced below
-        continue;
-      }
-      args.push_back(a);
-    }
+    if (std::find(known.begin(), known.end(), command) == known.end())
+      throw InputError(file, 0, "command",
+                       fmt::format("'{}' is not a shardable command (run, eval, errors, bop24, "
+                                   "paper)",
+                                   command));
+    // Where the merge writes: its own --out, else where the parts folder is. Never the
+    // manifest's --out (a data file does not choose output places), nor its plugins (the
+    // merge runs no runner).
+    fs::path out;
     if (!out_.empty()) {
-      args.push_back("--out");
-      args.push_back(fs::absolute(out_).string());
+      out = fs::absolute(out_);
+    } else if (command == "run") {
+      const std::string name = parts.filename().string();
+      if (name.size() <= 6 || name.compare(name.size() - 6, 6, ".parts") != 0)
+        throw InputError(parts.string(), 0, "",
+                         "a run's parts folder is named OUT.csv.parts; give --out OUT.csv");
+      out = parts.parent_path() / name.substr(0, name.size() - 6);
+    } else {
+      out = parts.parent_path();
+    }
+    bool eval = false;
+    std::vector<std::string> args = ReplayArgs(m["args"].get<std::vector<std::string>>(), &eval);
+    args.push_back("--out");
+    args.push_back(out.string());
+    if (command == "run" && eval) {
+      args.push_back("--eval-out");
+      args.push_back(fs::absolute(eval_out_.empty() ? "eval" : eval_out_).string());
+    } else if (!eval_out_.empty()) {
+      throw std::invalid_argument("--eval-out: only for the merge of a `run --eval`");
     }
     args.push_back("--merge-parts");
     args.push_back(parts.string());
@@ -72,7 +116,7 @@ class MergeCommand : public Command {
     return BopevalMain(args);
   }
 
-  std::string parts_, out_;
+  std::string parts_, out_, eval_out_;
 };
 
 }  // namespace

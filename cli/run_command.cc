@@ -34,6 +34,36 @@ struct RunArgs {
   std::vector<std::string> options;  // key=value
 };
 
+// The same file (a link or another spelling of it included), or the same path once made
+// absolute where `a` does not exist yet.
+bool SameFile(const std::filesystem::path& a, const std::filesystem::path& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (a.empty() || b.empty()) return false;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  return fs::weakly_canonical(fs::absolute(a), ec) == fs::weakly_canonical(fs::absolute(b), ec);
+}
+
+// --out (and its parts folder) must not be one of the run's inputs: writing it would replace
+// the input (before or after the runner read it).
+void CheckOutputIsNoInput(const std::filesystem::path& out, const RunOptions& o,
+                          const std::vector<std::string>& plugins) {
+  std::vector<std::pair<std::string, std::filesystem::path>> inputs = {
+      {"--model", o.model}, {"--detections", o.detections}};
+  for (const std::string& p : plugins) inputs.push_back({"--plugin", p});
+  for (const auto& [flag, path] : inputs) {
+    if (SameFile(out, path))
+      throw std::invalid_argument(fmt::format(
+          "--out: '{}' is the {} file (an input); name another output", out.string(), flag));
+    if (SameFile(out.string() + ".parts", path))
+      throw std::invalid_argument(
+          fmt::format("--out: its parts folder '{}.parts' is the {} input", out.string(), flag));
+  }
+  if (std::filesystem::is_directory(out))
+    throw std::invalid_argument(
+        fmt::format("--out: '{}' is a folder; name the output CSV", out.string()));
+}
+
 class RunCommand : public Command {
  public:
   explicit RunCommand(CLI::App* parent)
@@ -80,10 +110,6 @@ class RunCommand : public Command {
 
  private:
   int Execute() override {
-    RunnerRegistry registry;
-    RegisterBuiltinRunners(&registry);
-    for (const std::string& p : a_.plugins) LoadRunnerPlugin(p, &registry);
-
     RunOptions o = a_.run;
     o.tta = a_.tta == "on";
     o.threads = threads_;
@@ -116,10 +142,14 @@ class RunCommand : public Command {
       eo.Check();
       ParseResultFileName(out);
     }
+    CheckOutputIsNoInput(out, o, a_.plugins);
     RunSummary s;
-    if (merge) {  // the rows of the parts, the runner not even configured
-      s = MergeRunParts(LoadPartSet(*merge), o.detections);
+    if (merge) {  // the rows of the parts, the runner not even configured (nor its plugins loaded)
+      s = MergeRunParts(LoadPartSet(*merge), o);
     } else {
+      RunnerRegistry registry;
+      RegisterBuiltinRunners(&registry);
+      for (const std::string& p : a_.plugins) LoadRunnerPlugin(p, &registry);
       if (shard) o.shard = shard->shard;
       std::unique_ptr<PoseRunner> runner = registry.Create(a_.runner);
       s = RunPoseRunner(runner.get(), o);

@@ -117,15 +117,16 @@ ErrorSet ComputeTypeErrors(const DatasetData& data, const ResultsData& results, 
 ErrorSet TypeErrors(const DatasetData& data, const ResultsData& results, ErrorType type,
                     const EvalOptions& opt, std::optional<Renderer>* renderer,
                     const std::optional<PartSet>& parts) {
-  if (parts) return LoadMergedErrors(*parts, ErrorTypeName(type), type, opt.n_top, data);
+  if (parts) return LoadMergedErrors(*parts, ErrorTypeName(type), type, opt.n_top, data, results);
   return ComputeTypeErrors(data, results, type, opt, renderer);
 }
 
-// The parts folder of a merge, checked against the results CSV.
-std::optional<PartSet> MergeParts(const EvalOptions& opt, const std::filesystem::path& csv) {
+// The parts folder of a merge, checked against the results CSV and the targets.
+std::optional<PartSet> MergeParts(const EvalOptions& opt, const std::filesystem::path& csv,
+                                  const DatasetData& data) {
   if (!opt.merge_parts) return std::nullopt;
   PartSet parts = LoadPartSet(*opt.merge_parts);
-  CheckPartResults(parts, csv);
+  CheckPartResults(parts, csv, data.targets);
   return parts;
 }
 
@@ -133,19 +134,19 @@ std::optional<PartSet> MergeParts(const EvalOptions& opt, const std::filesystem:
 std::filesystem::path WriteErrorsPart(DatasetData data, const ResultsData& results,
                                       const std::filesystem::path& results_csv,
                                       const ResultFileName& name, const EvalOptions& opt) {
+  const ShardUnits units = ShardUnitsOf(data.targets, opt.shard->shard);
   data.targets = ShardTargets(data.targets, opt.shard->shard);
-  long units = 0;
-  for (const SceneTargets& st : data.targets) units += static_cast<long>(st.images.size());
   const std::filesystem::path part_dir =
       PartsDir(opt.out_dir, name.result_name) / ShardPartName(opt.shard->shard);
+  RefuseLinkedFolders(opt.out_dir, part_dir);
   StagedOutput files(opt.out_dir);
+  PartWriter part(&files, part_dir);
   std::optional<Renderer> renderer;
   for (ErrorType t : opt.errors) {
     if (t == ErrorType::kVsd) ResolveVsdDelta(data, opt);
-    StagePartErrors(&files, part_dir, ErrorTypeName(t),
-                    ComputeTypeErrors(data, results, t, opt, &renderer));
+    StagePartErrors(&part, ErrorTypeName(t), ComputeTypeErrors(data, results, t, opt, &renderer));
   }
-  StagePartManifest(&files, part_dir, *opt.shard, results_csv, units);
+  part.AddManifest(*opt.shard, results_csv, units);
   std::filesystem::remove_all(part_dir);  // an earlier try of this shard
   files.Commit();
   return part_dir;
@@ -249,7 +250,7 @@ std::vector<std::filesystem::path> RunErrors(const std::filesystem::path& result
   DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors) && !opt.merge_parts);
   const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
   if (opt.shard) return {WriteErrorsPart(std::move(data), results, results_csv, name, opt)};
-  const std::optional<PartSet> parts = MergeParts(opt, results_csv);
+  const std::optional<PartSet> parts = MergeParts(opt, results_csv, data);
   const std::filesystem::path result_dir = opt.out_dir / name.result_name;
   std::optional<Renderer> renderer;
   StagedOutput files(opt.out_dir);  // moved into place once everything is computed
@@ -301,7 +302,7 @@ EvalSummary RunEval(const std::filesystem::path& results_csv, const EvalOptions&
   const ResultFileName name = ParseResultFileName(results_csv);
   const DatasetData data = LoadForResults(name, opt, NeedsMeshes(opt.errors) && !opt.merge_parts);
   const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
-  const std::optional<PartSet> parts = MergeParts(opt, results_csv);
+  const std::optional<PartSet> parts = MergeParts(opt, results_csv, data);
   StagedOutput files(opt.out_dir);  // moved into place once everything is computed
   EvalSummary summary = EvaluateBop19(data, results, opt, &files, parts);
   files.Commit();

@@ -392,7 +392,7 @@ Bop24Summary EvaluateBop24(const DatasetData& data, const ResultsData& all, cons
   summary.average_time_per_image = capped.timing.average_per_image;
   std::map<ErrorType, ErrorSet> sets;
   for (ErrorType t : DistinctTypes(opt.errors)) {
-    ErrorSet set = parts ? LoadMergedErrors(*parts, ErrorTypeName(t), t, 0, data)
+    ErrorSet set = parts ? LoadMergedErrors(*parts, ErrorTypeName(t), t, 0, data, capped)
                          : ComputeErrors(data, capped, t, Bop24ErrorsOptions(opt));
     if (files)
       for (const ErrorFolder& f : SplitErrorFolders(set, summary.result_dir))
@@ -417,15 +417,16 @@ Bop24Summary RunBop24(const std::filesystem::path& results_csv, const Bop24Optio
   StagedOutput files(opt.out_dir);  // moved into place once everything is computed
   if (opt.shard) {                  // the shard's errors as its part
     const ResultsData capped = CapResults(data, all, opt);
+    const ShardUnits units = ShardUnitsOf(data.targets, opt.shard->shard);
     data.targets = ShardTargets(data.targets, opt.shard->shard);
-    long units = 0;
-    for (const SceneTargets& st : data.targets) units += static_cast<long>(st.images.size());
     const std::filesystem::path part_dir =
         PartsDir(opt.out_dir, name.result_name) / ShardPartName(opt.shard->shard);
+    RefuseLinkedFolders(opt.out_dir, part_dir);
+    PartWriter part(&files, part_dir);
     for (ErrorType t : DistinctTypes(opt.errors))
-      StagePartErrors(&files, part_dir, ErrorTypeName(t),
+      StagePartErrors(&part, ErrorTypeName(t),
                       ComputeErrors(data, capped, t, Bop24ErrorsOptions(opt)));
-    StagePartManifest(&files, part_dir, *opt.shard, results_csv, units);
+    part.AddManifest(*opt.shard, results_csv, units);
     std::filesystem::remove_all(part_dir);  // an earlier try of this shard
     files.Commit();
     Bop24Summary summary;
@@ -437,7 +438,7 @@ Bop24Summary RunBop24(const std::filesystem::path& results_csv, const Bop24Optio
   std::optional<PartSet> parts;
   if (opt.merge_parts) {
     parts = LoadPartSet(*opt.merge_parts);
-    CheckPartResults(*parts, results_csv);
+    CheckPartResults(*parts, results_csv, data.targets);
   }
   Bop24Summary summary = EvaluateBop24(data, all, opt, &files, parts);
   files.Commit();

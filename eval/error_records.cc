@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <set>
 #include <stdexcept>
 
 #include "core/input_error.h"
@@ -42,6 +43,26 @@ std::string ErrorFileText(const SceneErrors& records) {
 
 void WriteOutputFiles(const std::vector<OutputFile>& files) {
   for (const OutputFile& f : files) WriteFileAtomic(f.path, f.text);
+}
+
+void RefuseLinkedFolders(const std::filesystem::path& root, const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  const fs::path base = root.empty() ? fs::path(".") : root;
+  const fs::path rel = path.lexically_normal().lexically_relative(base.lexically_normal());
+  if (rel.empty() || *rel.begin() == "..") return;
+  fs::path at = base;
+  auto last = rel.end();
+  --last;  // the file itself: a link there is replaced by the rename, not followed
+  for (auto it = rel.begin(); it != last; ++it) {
+    if (*it == ".") continue;
+    at /= *it;
+    std::error_code ec;
+    if (fs::is_symlink(fs::symlink_status(at, ec)))
+      throw InputError(at.string(), 0, "",
+                       fmt::format("a symbolic link inside the output folder {}: bopeval does not "
+                                   "write through it (remove it, or give another --out)",
+                                   base.string()));
+  }
 }
 
 StagedOutput::StagedOutput(std::filesystem::path root) : root_(std::move(root)) {
@@ -99,6 +120,9 @@ void StagedOutput::Add(const std::vector<OutputFile>& files) {
 void StagedOutput::Commit() {
   for (const std::filesystem::path& p : paths_)
     if (p.empty()) throw std::logic_error("staged output: a reserved place was never written");
+  std::set<std::filesystem::path> checked;
+  for (const std::filesystem::path& p : paths_)
+    if (checked.insert(p.parent_path()).second) RefuseLinkedFolders(root_, p);
   for (size_t i = 0; i < paths_.size(); ++i) {
     if (paths_[i].has_parent_path()) std::filesystem::create_directories(paths_[i].parent_path());
     std::filesystem::rename(staging_ / std::to_string(i), paths_[i]);

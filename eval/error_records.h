@@ -46,6 +46,12 @@ struct OutputFile {
 // Writes each file atomically (see WriteFileAtomic).
 void WriteOutputFiles(const std::vector<OutputFile>& files);
 
+// Throws InputError when a folder on the way from `root` to `path` (below root; root itself
+// and path's last component are not looked at) is a symbolic link: outputs are never written
+// through a link inside the output folder (it could lead anywhere). A path not below root is
+// not checked.
+void RefuseLinkedFolders(const std::filesystem::path& root, const std::filesystem::path& path);
+
 // The output files of a run, written to disk as they are computed — into a staging folder
 // `<root>/.bopeval-staging-<host>-<pid>-<time>` — and moved to their paths (each by one
 // rename, so atomically) only by Commit(): memory holds one file's text at a time however many
@@ -67,7 +73,8 @@ class StagedOutput {
   size_t Reserve(size_t n);
   void AddAt(size_t index, const std::filesystem::path& path, const std::string& text);
   // Moves every staged file into place, in the order added (a later file of the same path
-  // wins), and removes the staging folder.
+  // wins), and removes the staging folder. First, before any file moves, refuses a symbolic
+  // link to a folder on the way to any of them (RefuseLinkedFolders).
   void Commit();
 
  private:

@@ -465,16 +465,17 @@ PaperSummary RunPaperMetrics(const std::filesystem::path& results_csv, const Pap
   const ResultsData results = LoadResults(results_csv, data, opt.input.csv);
   CheckTargets(data, opt);
   if (opt.shard) {  // the shard's raw errors as its part
+    const ShardUnits units = ShardUnitsOf(data.targets, opt.shard->shard);
     data.targets = ShardTargets(data.targets, opt.shard->shard);
-    long units = 0;
-    for (const SceneTargets& st : data.targets) units += static_cast<long>(st.images.size());
     const std::filesystem::path part_dir =
         PartsDir(opt.out_dir, name.result_name) / ShardPartName(opt.shard->shard);
+    RefuseLinkedFolders(opt.out_dir, part_dir);
     const PaperErrorSets sets = ComputePaperErrorSets(data, results, opt.quiet);
     StagedOutput files(opt.out_dir);
-    StagePartErrors(&files, part_dir, "add", sets.add);
-    StagePartErrors(&files, part_dir, "adi", sets.adi);
-    StagePartManifest(&files, part_dir, *opt.shard, results_csv, units);
+    PartWriter part(&files, part_dir);
+    StagePartErrors(&part, "add", sets.add);
+    StagePartErrors(&part, "adi", sets.adi);
+    part.AddManifest(*opt.shard, results_csv, units);
     std::filesystem::remove_all(part_dir);  // an earlier try of this shard
     files.Commit();
     PaperSummary s;
@@ -487,12 +488,13 @@ PaperSummary RunPaperMetrics(const std::filesystem::path& results_csv, const Pap
   std::optional<PaperErrorSets> merged;
   if (opt.merge_parts) {
     const PartSet parts = LoadPartSet(*opt.merge_parts);
-    CheckPartResults(parts, results_csv);
-    merged = PaperErrorSets{LoadMergedErrors(parts, "add", ErrorType::kAdd, -1, data),
-                            LoadMergedErrors(parts, "adi", ErrorType::kAdi, -1, data)};
+    CheckPartResults(parts, results_csv, data.targets);
+    merged = PaperErrorSets{LoadMergedErrors(parts, "add", ErrorType::kAdd, -1, data, results),
+                            LoadMergedErrors(parts, "adi", ErrorType::kAdi, -1, data, results)};
   }
   PaperSummary s = ComputePaperMetrics(data, results, opt, merged ? &*merged : nullptr);
   s.output_path = opt.out_dir / name.result_name / opt.OutputFileName();
+  RefuseLinkedFolders(opt.out_dir, s.output_path);
   WriteFileAtomic(s.output_path, BopJsonText(s.ToJson()));
   return s;
 }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <set>
 
 #include "core/input_error.h"
 #include "core/progress.h"
@@ -62,20 +63,13 @@ RunSummary RunPoseRunner(PoseRunner* runner, const RunOptions& o) {
   summary.skipped_detections = skipped;
   auto groups = GroupDetectionsByImage(config.detections);
   if (o.shard) {  // by scene, or by image when there are fewer scenes than shards
-    std::vector<int> scenes;
-    for (const auto& [key, dets] : groups)
-      if (scenes.empty() || scenes.back() != key.first) scenes.push_back(key.first);
-    const bool by_scene = scenes.size() >= static_cast<size_t>(o.shard->count);
-    const auto [b, e] = ShardRange(by_scene ? scenes.size() : groups.size(), *o.shard);
-    size_t i = 0;
-    for (auto it = groups.begin(); it != groups.end(); ++i) {
-      const size_t unit = by_scene
-                              ? static_cast<size_t>(std::lower_bound(scenes.begin(), scenes.end(),
-                                                                     it->first.first) -
-                                                    scenes.begin())
-                              : i;
-      it = unit >= b && unit < e ? std::next(it) : groups.erase(it);
-    }
+    const std::vector<SceneTargets> all = DetectionTargets(config.detections);
+    summary.units = ShardUnitsOf(all, *o.shard);
+    std::set<std::pair<int, int>> keep;
+    for (const SceneTargets& st : ShardTargets(all, *o.shard))
+      for (const ImageTargets& it : st.images) keep.insert({st.scene_id, it.im_id});
+    for (auto it = groups.begin(); it != groups.end();)
+      it = keep.count(it->first) ? std::next(it) : groups.erase(it);
   }
   std::map<int, SceneCamera> cameras;
   Progress progress("run images", static_cast<long>(groups.size()), o.quiet);
@@ -123,6 +117,15 @@ RunSummary RunPoseRunner(PoseRunner* runner, const RunOptions& o) {
 
 namespace bopeval {
 
+std::vector<SceneTargets> DetectionTargets(const std::vector<Detection>& detections) {
+  std::vector<SceneTargets> targets;
+  for (const auto& [key, dets] : GroupDetectionsByImage(detections)) {
+    if (targets.empty() || targets.back().scene_id != key.first) targets.push_back({key.first, {}});
+    targets.back().images.push_back({key.second, {}});
+  }
+  return targets;
+}
+
 void WriteRunPart(const RunSummary& summary, const std::filesystem::path& part_dir,
                   const ShardRun& run, const std::filesystem::path& detections) {
   ShardRun r = run;
@@ -133,24 +136,49 @@ void WriteRunPart(const RunSummary& summary, const std::filesystem::path& part_d
   counts["skipped_detections"] = summary.skipped_detections;
   r.manifest["counts"] = counts;
   StagedOutput files(part_dir.parent_path());
-  files.Add(part_dir / "rows.csv", ResultsCsvText(summary.estimates));
-  StagePartManifest(&files, part_dir, r, detections, summary.num_images);
+  PartWriter part(&files, part_dir);
+  part.Add("rows.csv", ResultsCsvText(summary.estimates));
+  part.AddManifest(r, detections, summary.units);
   std::filesystem::remove_all(part_dir);  // an earlier try of this shard
   files.Commit();
 }
 
-RunSummary MergeRunParts(const PartSet& parts, const std::filesystem::path& detections) {
-  CheckPartResults(parts, detections);
+RunSummary MergeRunParts(const PartSet& parts, const RunOptions& options) {
+  const RunnerConfig config = MakeRunnerConfig(options);
+  const std::vector<SceneTargets> targets = DetectionTargets(config.detections);
+  CheckPartResults(parts, options.detections, targets);
   RunSummary s;
   CsvOptions any;  // the runner's rows as it wrote them: no rotation check
   any.rotation_tolerance = std::numeric_limits<double>::infinity();
+  const int n = static_cast<int>(parts.parts.size());
   for (size_t k = 0; k < parts.parts.size(); ++k) {
     const std::string mfile = (parts.parts[k] / kPartManifestName).string();
     const Json& m = JsonMember(parts.manifests[k], "counts", mfile, "");
-    const std::vector<Estimate> rows = LoadResultsCsv(parts.parts[k] / "rows.csv", any);
+    if (!m.is_object()) throw InputError(mfile, 0, "counts", "expected an object");
+    const std::filesystem::path rows_file = parts.parts[k] / "rows.csv";
+    const std::vector<Estimate> rows = LoadResultsCsv(rows_file, any);
+    std::set<std::pair<int, int>> images;
+    for (const SceneTargets& st : ShardTargets(targets, {static_cast<int>(k), n}))
+      for (const ImageTargets& it : st.images) images.insert({st.scene_id, it.im_id});
+    for (const Estimate& e : rows) {
+      if (!images.count({e.scene_id, e.im_id}))
+        throw InputError(rows_file.string(), e.line, "im_id",
+                         fmt::format("scene {} image {} is not one of part {}'s images (the "
+                                     "detections' images of its units)",
+                                     e.scene_id, e.im_id, k));
+      if (!config.dataset_obj_ids.empty() &&
+          std::find(config.dataset_obj_ids.begin(), config.dataset_obj_ids.end(), e.obj_id) ==
+              config.dataset_obj_ids.end())
+        throw InputError(rows_file.string(), e.line, "obj_id",
+                         fmt::format("object {} is not in dataset {}", e.obj_id, options.dataset));
+    }
     s.estimates.insert(s.estimates.end(), rows.begin(), rows.end());
-    s.num_images +=
+    const int num_images =
         JsonInt(JsonMember(m, "num_images", mfile, "counts"), mfile, "counts.num_images");
+    if (num_images != static_cast<int>(images.size()))
+      throw InputError(mfile, 0, "counts.num_images",
+                       fmt::format("{} images; part {} has {}", num_images, k, images.size()));
+    s.num_images += num_images;
     s.num_detections +=
         JsonInt(JsonMember(m, "num_detections", mfile, "counts"), mfile, "counts.num_detections");
     s.skipped_detections += JsonInt(JsonMember(m, "skipped_detections", mfile, "counts"), mfile,

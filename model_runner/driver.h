@@ -42,19 +42,27 @@ struct RunSummary {
   int num_detections = 0;
   double total_time_s = 0.0;   // sum of the per-image times
   int skipped_detections = 0;  // skip_other_objects only
+  ShardUnits units;            // with options.shard: the shard's units
 };
 
 // Builds the RunnerConfig (dataset objects, detections validated against them), configures
 // the runner and runs it on each image. Throws InputError for bad input.
 RunSummary RunPoseRunner(PoseRunner* runner, const RunOptions& options);
 
+// The images of the detections (scene, image order) as targets: the work units of a sharded
+// run (its scenes when there are at least N, else its images).
+std::vector<SceneTargets> DetectionTargets(const std::vector<Detection>& detections);
+
 // A shard's part of a run: <part_dir>/rows.csv (its rows, a results CSV) and the manifest
 // (with "num_images", "num_detections", "total_time_s", "skipped_detections"), atomically.
 void WriteRunPart(const RunSummary& summary, const std::filesystem::path& part_dir,
                   const ShardRun& run, const std::filesystem::path& detections);
 // The run of the parts: their rows in shard order (the unsharded run's rows, per-image times
-// included) and the summed counts. Checks the detections file against the parts' FNV.
-RunSummary MergeRunParts(const PartSet& parts, const std::filesystem::path& detections);
+// included) and the summed counts. Checks the detections file against the parts' FNV, the
+// parts' units against the detections' images (MakeRunnerConfig(options): the detections the
+// unsharded run reads), each row against its part's images and the dataset's objects, and the
+// counts.
+RunSummary MergeRunParts(const PartSet& parts, const RunOptions& options);
 
 // The RunnerConfig that RunPoseRunner passes to Configure; *skipped (optional) receives the
 // number of detections dropped by skip_other_objects.

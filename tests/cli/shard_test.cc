@@ -81,7 +81,8 @@ class ShardTest : public ::testing::Test {
       const std::string out_shards = out_is_file ? (shards / sub).string() : shards.string();
       auto r = Bopeval(args + " --out " + out_whole + " --quiet");
       ASSERT_EQ(r.code, 0) << r.err;
-      long units = 0;
+      long images = 0;
+      size_t next_unit = 0;
       for (int k = 0; k < n; ++k) {
         r = Bopeval(args + " --out " + out_shards + " --shard " + std::to_string(k) + "/" +
                     std::to_string(n) + " --quiet");
@@ -94,10 +95,18 @@ class ShardTest : public ::testing::Test {
         const Json m = LoadJsonFile(parts / (std::to_string(k) + "-of-" + std::to_string(n)) /
                                     "bopeval_part.json");
         EXPECT_EQ(m["shard"].get<int>(), k);
-        units += m["units"].get<long>();
-        if (m["units"].get<long>() == 0) ++empty;
+        images += m["images"].get<long>();
+        if (m["images"].get<long>() == 0) ++empty;
+        // 2 scenes: by scene for 2 shards, else by image (data_specs/shard_parts.md).
+        EXPECT_EQ(m["unit"], n == 2 ? "scene" : "image") << tag;
+        EXPECT_EQ(m["num_units"].get<size_t>(), n == 2 ? 2u : 6u) << tag;
+        EXPECT_EQ(m["unit_range"][0].get<size_t>(), next_unit) << tag << " part " << k;
+        next_unit = m["unit_range"][1].get<size_t>();
+        EXPECT_EQ(m["units"].get<size_t>(), next_unit - m["unit_range"][0].get<size_t>());
+        EXPECT_TRUE(m["files"].is_object()) << tag;
       }
-      EXPECT_EQ(units, 6) << tag << ": the shards cover the 6 images once";
+      EXPECT_EQ(next_unit, n == 2 ? 2u : 6u) << tag << ": the units covered once, in order";
+      EXPECT_EQ(images, 6) << tag << ": the shards cover the 6 images once";
       EXPECT_EQ(empty, n == 7 ? 1 : 0) << tag << ": 6 images over " << n << " shards";
       // Before the merge the result is not there; after it, it is the unsharded one.
       EXPECT_FALSE(fs::exists(shards / sub)) << tag;

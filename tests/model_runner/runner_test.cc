@@ -218,20 +218,21 @@ TEST(CommandRunner, RunsProgramAndValidatesItsCsv) {
   o.dataset = "lmo";
   o.detections = kMrcnetFixture / "detections.json";
   o.quiet = true;
-  o.options["command"] = "test -f {detections} && cp " + csv.string() + " {out}";
+  o.options["command"] =
+      "sh -c 'test -f \"$1\" && cp " + csv.string() + " \"$2\"' sh {detections} {out}";
   CommandRunner runner;
   const RunSummary s = RunPoseRunner(&runner, o);
   EXPECT_EQ(s.estimates.size(), 2u);
 
   // Exit status != 0.
-  o.options["command"] = "exit 3";
+  o.options["command"] = "sh -c 'exit 3'";
   CommandRunner r2;
   InputError e = ExpectInputError([&] { RunPoseRunner(&r2, o); });
   EXPECT_NE(std::string(e.what()).find("status 3"), std::string::npos) << e.what();
   // Writes an invalid CSV: R is not a rotation.
   o.options["command"] =
-      "printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 1,1 2 3,0.1\\n' "
-      "> {out}";
+      "sh -c 'printf \"scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 1,1 2 "
+      "3,0.1\\n\" > \"$1\"' sh {out}";
   const test_support::TempDir out_dir("cmd_out");
   o.options["out"] = (out_dir / "cmd_out.csv").string();
   CommandRunner r3;
@@ -279,9 +280,9 @@ TEST(CommandRunner, UnknownOptionsAndTempCsvOnEveryExitPath) {
   setenv("TMPDIR", tmp.path().c_str(), 1);
   const std::string src = Temp("cmd_src2.csv", kCsv).string();
   for (const std::string& cmd :
-       {"cp " + src + " {out} && exit 3",
-        std::string("printf 'scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 0 0 0 "
-                    "1,1 2 3,0.1\\n' > {out}"),
+       {"sh -c 'cp " + src + " \"$1\" && exit 3' sh {out}",
+        std::string("sh -c 'printf \"scene_id,im_id,obj_id,score,R,t,time\\n2,3,1,0.9,2 0 0 0 1 "
+                    "0 0 0 1,1 2 3,0.1\\n\" > \"$1\"' sh {out}"),
         "cp " + src + " {out}"}) {
     o.options = {{"command", cmd}};
     CommandRunner r;
@@ -312,13 +313,98 @@ TEST(CommandRunner, PlaceholdersInValuesAreNotSubstitutedAgain) {
   o.quiet = true;
   const std::string src = Temp("cmd_inject_src.csv", kCsv).string();
   const fs::path seen = tmp.path() / "seen.txt";
-  o.options = {{"command", "printf '%s|%s' {detections} {model} > " + seen.string() + " && cp " +
-                               src + " {out}"}};
+  o.options = {{"command", "sh -c 'printf \"%s|%s\" \"$1\" \"$2\" > " + seen.string() + " && cp " +
+                               src + " \"$3\"' sh {detections} {model} {out}"}};
   CommandRunner r;
   const RunSummary s = RunPoseRunner(&r, o);
   EXPECT_EQ(s.estimates.size(), 2u);
   EXPECT_FALSE(fs::exists(planted));
   EXPECT_EQ(ReadFileText(seen), det.string() + "|" + o.model.string());
+}
+
+// Issue 26, item 9: the template is run without a shell. A placeholder that the template
+// quotes itself ('{detections}', "{detections}") used to pull the value out of the runner's
+// own quoting, so a detections file named x;touch M;.json or x$(touch M).json ran `touch M`.
+// Such templates are refused now, before anything runs, and an unquoted placeholder is one
+// argument whatever its value holds.
+TEST(CommandRunner, NoShellQuotedPlaceholdersRefusedValuesAreOneArgument) {
+  const test_support::TempDir tmp("cmd_noshell");
+  const fs::path planted = tmp / "M";
+  const std::string src = Temp("cmd_noshell_src.csv", kCsv).string();
+  // A file name cannot hold the planted path's '/': the shell would expand the variable.
+  setenv("BOPEVAL_TEST_PLANT", planted.c_str(), 1);
+  for (const std::string& name :
+       std::vector<std::string>{"x;touch ${BOPEVAL_TEST_PLANT};.json",
+                                "x$(touch ${BOPEVAL_TEST_PLANT}).json", "a b'c\".json"}) {
+    const fs::path det = tmp / name;
+    fs::copy_file(kMrcnetFixture / "detections.json", det);
+    RunOptions o;
+    o.datasets_path = kMrcnetFixture / "datasets";
+    o.dataset = "lmo";
+    o.detections = det;
+    o.quiet = true;
+    for (const std::string& cmd : std::vector<std::string>{
+             "cat '{detections}'", "cat \"{detections}\"", "cp " + src + " '{out}'",
+             "cat {detections}; true", "cat {detections} && cp " + src + " {out}",
+             "cat $(echo {detections})", "cat `echo {detections}`", "cat {detections} > x",
+             "sh -c \"cat $1\" sh {detections}"}) {
+      o.options = {{"command", cmd}};
+      CommandRunner r;
+      try {
+        RunPoseRunner(&r, o);
+        ADD_FAILURE() << "accepted: " << cmd;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(std::string(e.what()).rfind("runner command: option command: ", 0), 0u)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("without a shell"), std::string::npos) << e.what();
+      }
+      EXPECT_FALSE(fs::exists(planted)) << cmd << " with " << name;
+    }
+    // The value is one argument: $# is 2 and $1 the file's name, byte for byte.
+    const fs::path seen = tmp / "seen.txt";
+    o.options = {{"command", "sh -c 'test \"$#\" = 2 && printf %s \"$1\" > " + seen.string() +
+                                 " && cp " + src + " \"$2\"' sh {detections} {out}"}};
+    CommandRunner r;
+    EXPECT_EQ(RunPoseRunner(&r, o).estimates.size(), 2u) << name;
+    EXPECT_FALSE(fs::exists(planted)) << name;
+    EXPECT_EQ(ReadFileText(seen), det.string());
+    fs::remove(det);
+  }
+  unsetenv("BOPEVAL_TEST_PLANT");
+  // A program that does not exist: an InputError naming it, status 127.
+  RunOptions o;
+  o.datasets_path = kMrcnetFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = kMrcnetFixture / "detections.json";
+  o.quiet = true;
+  o.options = {{"command", "bopeval-no-such-program {out}"}};
+  CommandRunner r;
+  const InputError e = ExpectInputError([&] { RunPoseRunner(&r, o); });
+  EXPECT_NE(std::string(e.what()).find("status 127"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("bopeval-no-such-program"), std::string::npos) << e.what();
+}
+
+// Issue 26, item 11: option out naming an input is refused before it is removed.
+TEST(CommandRunner, OutOptionThatIsAnInputIsRefused) {
+  const test_support::TempDir tmp("cmd_out_input");
+  const fs::path det = tmp / "det.json";
+  fs::copy_file(kMrcnetFixture / "detections.json", det);
+  const std::string before = ReadFileText(det);
+  RunOptions o;
+  o.datasets_path = kMrcnetFixture / "datasets";
+  o.dataset = "lmo";
+  o.detections = det;
+  o.quiet = true;
+  o.options = {{"command", "true"}, {"out", det.string()}};
+  CommandRunner r;
+  try {
+    RunPoseRunner(&r, o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is the --detections file"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(ReadFileText(det), before);
 }
 
 TEST(Driver, MrcNetEndToEnd) {
