@@ -26,6 +26,8 @@ targets=() labels=()
 for f in ${BOPEVAL_ASAN_FOLDERS:-}; do
   targets+=(--target "${f}_test")
   labels+=("$f")
+  # The merge's parts-folder harness (tests/eval/fuzz_shard_parts.cc) comes with eval.
+  if [[ $f == eval ]]; then targets+=(--target fuzz_shard_parts); fi
 done
 if ((${#targets[@]})); then
   cmake --build "$B" -j"$(nproc)" "${targets[@]}" --target fuzz_readers

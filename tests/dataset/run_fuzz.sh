@@ -27,7 +27,7 @@ else
   }
   cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
     -DBOPEVAL_FUZZ=ON -DBOPEVAL_BUILD_TESTS=ON >/dev/null
-  cmake --build $B -j"$(nproc)" --target fuzz_readers
+  cmake --build $B -j"$(nproc)" --target fuzz_readers --target fuzz_shard_parts
 fi
 # ASAN_OPTIONS as given (run_sanitizers.sh turns the leak check off where LeakSanitizer cannot run)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}
@@ -57,6 +57,7 @@ seeds() {  # TARGET -> the seed files from tests/data
     coco_results) ls $D/coco/crowd_case/results/*.json $D/coco/synth_case/results/*.json ;;
     coco_gt) ls $D/coco/crowd_case/synth/test/*/scene_gt_coco.json ;;
     ablation_config) echo examples/ablation_synth/config.json ;;
+    shard_parts) ls $D/fuzz_seeds/shard_parts_*.txt ;;
   esac
 }
 # The harness hands the path readers each input as a file in a private folder; in memory
@@ -70,7 +71,7 @@ trap 'rm -rf "$WORK" "$HARNESS_TMP"' EXIT
 printf '| reader | seconds | execs | execs/s | result |\n|---|---|---|---|---|\n'
 fail=0
 for t in results_csv json scene_gt scene_camera scene_gt_info models_info targets detections \
-         ply depth_png mask_png rgb_image coco_results coco_gt ablation_config; do
+         ply depth_png mask_png rgb_image coco_results coco_gt ablation_config shard_parts; do
   mkdir -p "$WORK/$t"
   i=0
   for f in $(seeds $t); do cp "$f" "$WORK/$t/$((i++))-$(basename "$f")"; done
@@ -80,6 +81,13 @@ for t in results_csv json scene_gt scene_camera scene_gt_info models_info target
     # A harness of its own (tests/ablation/), built only with the ablation folder: the CI
     # stage builds the folders up to eval only.
     harness=$B/tests/ablation/fuzz_ablation_config
+    if [[ ! -x $harness ]]; then
+      printf '| %s | - | - | - | not built |\n' "$t"
+      continue
+    fi
+  elif [[ $t == shard_parts ]]; then
+    # `bopeval merge`'s parts folders (tests/eval/fuzz_shard_parts.cc), built with eval.
+    harness=$B/tests/eval/fuzz_shard_parts
     if [[ ! -x $harness ]]; then
       printf '| %s | - | - | - | not built |\n' "$t"
       continue
