@@ -70,9 +70,14 @@ void Command::AddShardOptions() {
       ->group("");  // hidden
 }
 
+bool Command::Given(const std::string& option) const {
+  const CLI::Option* o = app_->get_option_no_throw(option);
+  return o && o->count() > 0;
+}
+
 std::optional<ShardRun> Command::ShardRunOf() const {
   // Given empty (`--shard ''`) is an error (ParseShard), not an unsharded run.
-  if (shard_.empty() && app_->count("--shard") == 0) return std::nullopt;
+  if (shard_.empty() && !Given("--shard")) return std::nullopt;
   ShardRun r;
   r.shard = ParseShard(shard_);
   if (!merge_parts_.empty()) throw std::invalid_argument("--shard: not with --merge-parts");
@@ -90,7 +95,7 @@ std::optional<ShardRun> Command::ShardRunOf() const {
 
 std::optional<std::filesystem::path> Command::MergeParts() const {
   if (merge_parts_.empty()) {
-    if (app_->count("--merge-parts") > 0)
+    if (Given("--merge-parts"))
       throw std::invalid_argument("--merge-parts: empty (the parts folder of a sharded run)");
     return std::nullopt;
   }
@@ -98,7 +103,7 @@ std::optional<std::filesystem::path> Command::MergeParts() const {
 }
 
 void Command::CheckOneResultsFile(size_t n) const {
-  if (n != 1 && (app_->count("--shard") > 0 || app_->count("--merge-parts") > 0))
+  if (n != 1 && (Given("--shard") || Given("--merge-parts")))
     throw std::invalid_argument(fmt::format(
         "--shard: takes one --results file (got {}); shard each result file on its own", n));
 }

@@ -42,6 +42,8 @@ class Command {
   std::optional<std::filesystem::path> MergeParts() const;
   // The shard or merge modes accept one results CSV (each CSV has its own parts).
   void CheckOneResultsFile(size_t n) const;
+  // Whether the option (registered or not) was given, also with an empty value.
+  bool Given(const std::string& option) const;
 
   CLI::App* app_ = nullptr;
   int threads_ = 0;
