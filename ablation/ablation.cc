@@ -7,9 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include "ablation/training.h"
 #include "core/input_error.h"
@@ -174,11 +177,16 @@ AblationConfig ParseAblationConfig(const Json& j, const fs::path& file, const fs
   c.file = file;
   if (const Json* sy = Find(j, "synth")) {
     if (!sy->is_object()) Fail(file, "synth", "expected {\"seed\": 1, \"scenes\": 4, ...}");
-    CheckKeys(*sy, {"seed", "scenes", "images", "objects"}, file, "synth.");
+    CheckKeys(*sy, {"seed", "scenes", "images", "objects", "poses"}, file, "synth.");
     c.synth = Json{{"seed", 1}, {"scenes", 4}, {"images", 5}, {"objects", 6}};
     for (auto it = sy->begin(); it != sy->end(); ++it) {
-      if (!it->is_number_integer() || it->get<long long>() < 1 || it->get<long long>() > 100000)
+      if (it.key() == "poses") {
+        if (*it != "uniform" && *it != "resting")
+          Fail(file, "synth.poses", "expected \"uniform\" or \"resting\"");
+      } else if (!it->is_number_integer() || it->get<long long>() < 1 ||
+                 it->get<long long>() > 100000) {
         Fail(file, "synth." + it.key(), "expected a positive integer");
+      }
       c.synth[it.key()] = *it;
     }
     for (const char* k : {"datasets_path", "dataset", "detections"})
@@ -278,6 +286,7 @@ void PrepareSynthTestSet(const Json& synth, const fs::path& datasets_path, bool 
   so.num_scenes = synth["scenes"].get<int>();
   so.images_per_scene = synth["images"].get<int>();
   so.num_objects = synth["objects"].get<int>();
+  if (synth.contains("poses")) so.poses = synth["poses"].get<std::string>();
   WriteSynthDataset(datasets_path, "synth", so);
   SynthDetectionOptions dopt;
   dopt.seed = so.seed;
@@ -501,6 +510,53 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
                  done.size() == 1 ? "is" : "are", fmt::format("{}", fmt::join(done, ", ")).c_str(),
                  results_dir.c_str(), eval_root.c_str());
   };
+  // Side by side: every distinct (training config, seed) trained before the variants run.
+  std::map<std::string, TrainedModel> pretrained;
+  auto train_key = [](const Json& train, int seed) {
+    return train.dump() + "#" + std::to_string(seed);
+  };
+  if (options.train_jobs > 1) {
+    std::vector<std::pair<const AblationVariant*, int>> jobs;
+    std::set<std::string> keys;
+    for (const AblationVariant& v : config.variants) {
+      if (v.train.is_null()) continue;
+      for (int seed : v.seeds)
+        if (keys.insert(train_key(v.train, seed)).second) jobs.push_back({&v, seed});
+    }
+    for (const auto& [v, seed] : jobs) TrainMrcNet(v->train, seed, cache_dir, options.quiet, true);
+    std::mutex mu;
+    size_t next = 0;
+    std::string failure;
+    auto worker = [&]() {
+      while (true) {
+        size_t j;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          if (next >= jobs.size() || !failure.empty()) return;
+          j = next++;
+        }
+        const auto& [v, seed] = jobs[j];
+        try {
+          TrainedModel tm = TrainMrcNet(v->train, seed, cache_dir, options.quiet, false, true);
+          std::lock_guard<std::mutex> lock(mu);
+          if (!options.quiet)
+            std::fprintf(stderr, "ablate: trained %s seed %d (%zu of %zu, %.0f s)\n",
+                         v->name.c_str(), seed, pretrained.size() + 1, jobs.size(), tm.train_s);
+          pretrained[train_key(v->train, seed)] = tm;
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (failure.empty())
+            failure = fmt::format("{}: variant '{}' seed {}: {}", config.file.string(), v->name,
+                                  seed, e.what());
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 0; t < std::min<int>(options.train_jobs, static_cast<int>(jobs.size())); ++t)
+      threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+    if (!failure.empty()) throw std::runtime_error(failure);
+  }
   for (size_t i = 0; i < config.variants.size(); ++i) {
     const AblationVariant& v = config.variants[i];
     const std::string field = fmt::format("variants[{}]", i);
@@ -516,7 +572,9 @@ AblationResult RunAblation(const AblationConfig& config_in, const AblationOption
         if (!v.train.is_null()) {
           TrainedModel tm;
           try {
-            tm = TrainMrcNet(v.train, seed, cache_dir, options.quiet);
+            auto pre = pretrained.find(train_key(v.train, seed));
+            tm = pre != pretrained.end() ? pre->second
+                                         : TrainMrcNet(v.train, seed, cache_dir, options.quiet);
           } catch (const std::runtime_error& e) {
             if (dynamic_cast<const InputError*>(&e)) throw;
             throw std::runtime_error(

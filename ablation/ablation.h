@@ -75,6 +75,10 @@ struct AblationOptions {
   int threads = 0;            // runner threads (0 = library default); TBB is limited by the caller
   bool quiet = false;         // no progress lines on stderr
   bool no_timestamp = false;  // report without its "Generated ..." line
+  // Trainings run side by side (each a process with the config's `threads`): the training
+  // images and samples are made first, one at a time, then up to train_jobs models train at
+  // once; the same models (and bytes) as train_jobs = 1.
+  int train_jobs = 1;
   // Formats, figures and tables of the report; out_dir is replaced by OUT/report.
   ReportOptions report;
 };

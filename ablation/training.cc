@@ -76,7 +76,7 @@ bool Done(const fs::path& marker) { return fs::exists(marker); }
 const std::set<std::string> kTrainKeys = {
     "labels",  "K",      "persp_correction", "steps",      "batch",       "lr",   "warmup",
     "threads", "widths", "input_size",       "depth_bins", "depth_range", "data", "sample_seed"};
-const std::set<std::string> kDataKeys = {"seed", "scenes", "images", "objects"};
+const std::set<std::string> kDataKeys = {"seed", "scenes", "images", "objects", "poses"};
 
 Json DefaultTraining() {
   return Json{{"labels", "soft"},
@@ -109,7 +109,7 @@ void Merge(Json* into, const Json& from, const fs::path& file, const std::string
       for (auto d = it->begin(); d != it->end(); ++d) {
         if (!kDataKeys.count(d.key()))
           FailTraining(file, field + ".data." + d.key(),
-                       "unknown key (known: images, objects, scenes, seed)");
+                       "unknown key (known: images, objects, poses, scenes, seed)");
         (*into)["data"][d.key()] = *d;
       }
     } else {
@@ -161,6 +161,9 @@ void CheckTraining(const Json& c, const fs::path& file, const std::string& field
   if (!c["widths"].is_object()) FailTraining(file, field + ".widths", "expected an object");
   for (const char* key : {"seed", "scenes", "images", "objects"})
     PositiveInt(c["data"], key, file, field + ".data");
+  if (c["data"].contains("poses") && c["data"]["poses"] != "uniform" &&
+      c["data"]["poses"] != "resting")
+    FailTraining(file, field + ".data.poses", "expected \"uniform\" or \"resting\"");
 }
 
 }  // namespace
@@ -177,7 +180,8 @@ Json ResolveTrainingConfig(const Json& defaults, const Json& variant_train, cons
   return c;
 }
 
-TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, bool quiet) {
+TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, bool quiet,
+                         bool samples_only, bool python_quiet) {
   TrainedModel m;
   m.cached = true;
   const fs::path py = PythonExe();
@@ -202,6 +206,7 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, boo
     so.num_objects = d["objects"].get<int>();
     so.split = "train_pbr";
     so.random_appearance = true;
+    if (d.contains("poses")) so.poses = d["poses"].get<std::string>();
     WriteSynthDataset(data_root, "synth", so);
     WriteFileAtomic(data_root / "done", data_key + "\n");
     m.data_s = Since(t0);
@@ -236,6 +241,8 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, boo
     WriteFileAtomic(samples / "done", sample_key.dump() + "\n");
     m.samples_s = Since(t0);
   }
+
+  if (samples_only) return m;
 
   // 3. Checkpoint and 4. export.
   Json model_key = {{"samples", sample_key.dump()},
@@ -293,7 +300,7 @@ TrainedModel TrainMrcNet(const Json& c, int seed, const fs::path& cache_dir, boo
                                      std::to_string(c["threads"].get<int>()),
                                      "--widths",
                                      c["widths"].dump()};
-    if (quiet) argv.push_back("--quiet");
+    if (quiet || python_quiet) argv.push_back("--quiet");
     RunProcess(argv);
     WriteFileAtomic(model_dir / "train_config.json", BopJsonText(model_key));
     WriteFileAtomic(model_dir / "trained", model_key.dump() + "\n");

@@ -38,9 +38,12 @@ struct TrainedModel {
 };
 
 // Makes (or finds) the model of `config` (ResolveTrainingConfig) at training seed `seed`.
-// Throws std::runtime_error when a Python step fails (its output is on stderr).
+// Throws std::runtime_error when a Python step fails (its output is on stderr). With
+// `samples_only`, stops after the training images and samples (shared by every seed and by the
+// variants that differ only in training options), which parallel trainings need made first.
+// `python_quiet`: the training script prints no progress (several trainings side by side).
 TrainedModel TrainMrcNet(const Json& config, int seed, const std::filesystem::path& cache_dir,
-                         bool quiet);
+                         bool quiet, bool samples_only = false, bool python_quiet = false);
 
 // 16 hex digits of FNV-1a 64 over text.
 std::string HashText(const std::string& text);

@@ -24,6 +24,7 @@ struct AblateArgs {
   std::string out = "ablation";
   bool no_timestamp = false;
   std::string formats = "html,md,tex,json";
+  int train_jobs = 1;
 };
 
 class AblateCommand : public Command {
@@ -41,6 +42,10 @@ class AblateCommand : public Command {
                    "Leave the \"Generated ...\" line out of the report (byte-identical reruns)");
     app_->add_option("--format", a_.formats, "Report formats: html,md,tex,json")
         ->capture_default_str();
+    app_->add_option("--train-jobs", a_.train_jobs,
+                     "Trainings side by side (each with the config's training threads)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 64));
   }
 
  private:
@@ -51,6 +56,7 @@ class AblateCommand : public Command {
     o.threads = threads_;
     o.quiet = quiet_;
     o.no_timestamp = a_.no_timestamp;
+    o.train_jobs = a_.train_jobs;
     o.report.formats = ParseReportFormats(a_.formats);
     const AblationResult r = RunAblation(config, o);
     std::printf("%-24s %8s %8s %8s %8s\n", "variant", "AR_VSD", "AR_MSSD", "AR_MSPD", "AR");

@@ -467,6 +467,69 @@ TEST(Ablation, TrainedVariantsParseAndBadTrainingNamesTheField) {
   EXPECT_EQ(HashText("a"), "af63dc4c8601ec8c");
 }
 
+// Trained variants through Python (Debian's python3-torch and python3-onnx, installed by
+// .ci/setup): three tiny trainings one after another and two side by side give the same
+// models (same ONNX bytes) and the same scores.
+TEST(Ablation, TrainingsSideBySideGiveTheSameModels) {
+  Json c = BaseConfig();
+  c["training"] = {{"steps", 2},
+                   {"batch", 2},
+                   {"warmup", 1},
+                   {"threads", 1},
+                   {"data", {{"scenes", 1}, {"images", 3}, {"poses", "resting"}}}};
+  c["variants"] = Json::array();
+  c["variants"].push_back(
+      {{"name", "soft"}, {"runner", "mrcnet"}, {"train", Json::object()}, {"seeds", {1, 2}}});
+  c["variants"].push_back(
+      {{"name", "hard"}, {"runner", "mrcnet"}, {"tta", false}, {"train", {{"labels", "hard"}}}});
+  const fs::path config = WriteConfig(c, "side_by_side.json");
+  auto run = [&](int jobs, const std::string& out) {
+    fs::remove_all(Root() / out);
+    AblationOptions o;
+    o.out_dir = Root() / out;
+    o.quiet = true;
+    o.no_timestamp = true;
+    o.threads = 2;
+    o.train_jobs = jobs;
+    o.report.formats = {ReportFormat::kJson};
+    o.report.plot_formats = {};
+    AblationConfig a = LoadAblationConfig(config);
+    a.cache_dir = Root() / out / "cache";
+    return RunAblation(a, o);
+  };
+  const AblationResult one = run(1, "jobs1");
+  const AblationResult two = run(2, "jobs2");
+  ASSERT_EQ(one.variants.size(), 3u);
+  ASSERT_EQ(two.variants.size(), 3u);
+  int models = 0;
+  for (const auto& e : fs::directory_iterator(Root() / "jobs1" / "cache")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("model-", 0) != 0) continue;
+    ++models;
+    const fs::path other = Root() / "jobs2" / "cache" / name;
+    ASSERT_TRUE(fs::exists(other / "export" / "done")) << name;
+    for (const auto& f : fs::directory_iterator(e.path() / "export")) {
+      if (f.path().extension() == ".onnx") {
+        EXPECT_EQ(ReadFileText(f.path()), ReadFileText(other / "export" / f.path().filename()))
+            << f.path();
+      }
+    }
+  }
+  EXPECT_EQ(models, 3);  // soft seeds 1 and 2, hard seed 1
+  // The same poses (the CSVs without their wall-clock time column).
+  auto poses = [](const fs::path& csv) {
+    std::stringstream in(ReadFileText(csv)), out;
+    std::string line;
+    while (std::getline(in, line)) out << line.substr(0, line.rfind(',')) << "\n";
+    return out.str();
+  };
+  for (size_t i = 0; i < one.variants.size(); ++i) {
+    EXPECT_EQ(one.variants[i].name, two.variants[i].name);
+    EXPECT_GT(one.variants[i].num_estimates, 0);
+    EXPECT_EQ(poses(one.variants[i].csv), poses(two.variants[i].csv));
+  }
+}
+
 TEST(Ablation, RunnerOptionErrorNamesTheVariant) {
   Json c = BaseConfig();
   c["variants"][1] = Json{{"name", "cmd"}, {"runner", "command"}};  // no command option

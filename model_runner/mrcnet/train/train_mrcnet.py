@@ -349,9 +349,11 @@ class Trainer:
         return out
 
     def holdout_accuracy(self, ho, batch=64):
-        """Share of held-out crops whose argmax bin is the nearest bin / has label >= 1/2."""
+        """Shares of held-out crops whose argmax bin is the nearest bin, has a soft label of at
+        least half the crop's peak, and has a non-zero label byte (d_k < 0.03 diameter ln 510,
+        about 0.19 diameter: a pose MSSD could count)."""
         net = self.net
-        hit = half = total = 0
+        hit = half = near = total = 0
         with torch.no_grad():
             for start in range(0, len(ho), batch):
                 idx = np.arange(start, min(len(ho), start + batch))
@@ -363,8 +365,9 @@ class Trainer:
                 hit += int((arg == x['rot_nearest']).sum())
                 lab = x['rot_label'].gather(1, arg[:, None])[:, 0]
                 half += int((lab >= 0.5 * x['rot_label'].max(1).values).sum())
+                near += int((lab > 0).sum())
                 total += len(arg)
-        return hit / total, half / total
+        return hit / total, half / total, near / total
 
 
 def save(path, trainer, info, step, curve, train_s):
@@ -451,7 +454,8 @@ def main(argv=None):
             if ho is not None and ((a.holdout_every and (step + 1) % a.holdout_every == 0) or
                                    last):
                 # bn_group 4: each instance's crops normalised together, as inference with TTA.
-                entry['holdout_nearest'], entry['holdout_half'] = tr.holdout_accuracy(ho)
+                (entry['holdout_nearest'], entry['holdout_half'],
+                 entry['holdout_near']) = tr.holdout_accuracy(ho)
             curve.append(entry)
             if not a.quiet:
                 el = time.time() - t0
@@ -459,7 +463,8 @@ def main(argv=None):
                        f'({el:.0f} s, {crops / max(el, 1e-9):.0f} crops/s)')
                 if 'holdout_nearest' in entry:
                     msg += (f' held-out nearest {100 * entry["holdout_nearest"]:.1f} % '
-                            f'half {100 * entry["holdout_half"]:.1f} %')
+                            f'half {100 * entry["holdout_half"]:.1f} % '
+                            f'near {100 * entry["holdout_near"]:.1f} %')
                 if tty:
                     print('\r' + msg, end='', file=sys.stderr, flush=True)
                 else:
