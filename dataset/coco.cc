@@ -436,11 +436,12 @@ CocoGt ComputeSceneCocoGt(const std::filesystem::path& scene_dir, const std::vec
                        "image of scene_gt.json missing");
     for (size_t gt_id = 0; gt_id < insts.size(); ++gt_id) {
       const std::string name = fmt::format("{:06d}_{:06d}.png", im_id, gt_id);
-      const Mask visib = LoadMask(scene_dir / "mask_visib" / name);
+      // A mask of another size than the image would give wrong areas and boxes.
+      const Mask visib = LoadMask(scene_dir / "mask_visib" / name, width, height);
       long area = 0;
       for (auto v : visib.data) area += v != 0;
       if (area < 1) continue;
-      const Mask box_mask = amodal ? LoadMask(scene_dir / "mask" / name) : visib;
+      const Mask box_mask = amodal ? LoadMask(scene_dir / "mask" / name, width, height) : visib;
       double bbox[4];
       if (!MaskBbox(box_mask, bbox)) continue;  // empty full mask (amodal)
       CocoGtAnnotation a;

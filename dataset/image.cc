@@ -21,13 +21,12 @@ namespace {
 
 void CheckDepthSize(const std::string& file, int width, int height, int expected_width,
                     int expected_height) {
-  if ((expected_width > 0 && width != expected_width) ||
-      (expected_height > 0 && height != expected_height)) {
-    throw InputError(file, 0, "size",
-                     fmt::format("depth image is {}x{}, the dataset's image size is {}x{}", width,
-                                 height, expected_width, expected_height));
-  }
+  CheckImageHeaderSize(file, "depth image", width, height, expected_width, expected_height);
 }
+
+// libspng's own size limit is lifted: CheckImageHeaderSize judges the header (its message
+// names the field), before any pixel buffer is allocated.
+void SetSpngLimits(spng_ctx* ctx) { spng_set_image_limits(ctx, 0x7fffffff, 0x7fffffff); }
 
 // BOP depth is one 16-bit channel (a float32 TIFF is read too). An RGB image or an 8-bit one
 // is no depth map: reading it would score against made-up distances.
@@ -52,15 +51,17 @@ struct DecodedPng {
   int width = 0, height = 0;
   std::vector<std::uint8_t> bytes;
 };
+// The header's size is checked first (CheckImageHeaderSize with expected_*).
 DecodedPng DecodePngAs(const std::string& bytes, const std::string& file, const char* what,
-                       int fmt_for_gray, int fmt_other) {
+                       int fmt_for_gray, int fmt_other, int expected_width, int expected_height) {
   std::unique_ptr<spng_ctx, decltype(&spng_ctx_free)> ctx(spng_ctx_new(0), &spng_ctx_free);
   if (!ctx) throw std::bad_alloc();
-  spng_set_image_limits(ctx.get(), 1 << 15, 1 << 15);
+  SetSpngLimits(ctx.get());
   const auto fail = [&](int err) { FailSpng(file, err, what); };
   if (int e = spng_set_png_buffer(ctx.get(), bytes.data(), bytes.size())) fail(e);
   spng_ihdr ihdr{};
   if (int e = spng_get_ihdr(ctx.get(), &ihdr)) fail(e);
+  CheckImageHeaderSize(file, what, ihdr.width, ihdr.height, expected_width, expected_height);
   const int fmt = ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE && ihdr.bit_depth <= 8 ? fmt_for_gray
                                                                                       : fmt_other;
   DecodedPng out;
@@ -91,9 +92,9 @@ SpngDepth OpenSpngDepth(const std::string& bytes, const std::string& file, int e
   SpngDepth png;
   png.ctx.reset(spng_ctx_new(0));
   if (!png.ctx) throw std::bad_alloc();
-  // BOP images are at most a few thousand pixels a side; the limit stops a hostile header
-  // from asking for gigabytes before the data is read.
-  spng_set_image_limits(png.ctx.get(), 1 << 15, 1 << 15);
+  // BOP images are at most a few thousand pixels a side; CheckDepthSize stops a hostile
+  // header from asking for gigabytes before the data is read.
+  SetSpngLimits(png.ctx.get());
   if (int e = spng_set_png_buffer(png.ctx.get(), bytes.data(), bytes.size())) FailSpng(file, e);
   if (int e = spng_get_ihdr(png.ctx.get(), &png.ihdr)) FailSpng(file, e);
   const spng_ihdr& ihdr = png.ihdr;
@@ -200,7 +201,8 @@ bool DecodeSimplePngDepthRows(const std::string& bytes, float scale, int expecte
       if (seen_ihdr || at != 8 || len != 13) return false;
       const std::uint32_t w = be32(at + 8), h = be32(at + 12);
       // 16-bit, grayscale, deflate, adaptive filtering, no interlace; libspng's size limit.
-      if (w == 0 || h == 0 || w > (1u << 15) || h > (1u << 15) || data[8] != 16 || data[9] != 0 ||
+      if (w == 0 || h == 0 || w > kMaxImageSide || h > kMaxImageSide ||
+          static_cast<long long>(w) * h > kMaxImagePixels || data[8] != 16 || data[9] != 0 ||
           data[10] != 0 || data[11] != 0 || data[12] != 0)
         return false;
       width = static_cast<int>(w);
@@ -313,7 +315,7 @@ DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
   if (bytes.empty()) throw InputError(file, 0, "", "depth image file is empty");
   if (!HasTiffSignature(bytes))
     throw InputError(file, 0, "", "depth image is not a PNG or TIFF file");
-  TiffDepth raw = DecodeTiffDepth(bytes, file);
+  TiffDepth raw = DecodeTiffDepth(bytes, file, expected_width, expected_height);
   CheckDepthFormat(file, raw.channels, raw.sixteen_bit_uint || raw.float32, raw.eight_bit);
   CheckDepthSize(file, raw.width, raw.height, expected_width, expected_height);
   DepthImage d;
@@ -342,13 +344,14 @@ bool MaskBbox(const Mask& m, double box[4]) {
   return true;
 }
 
-Mask LoadMask(const std::filesystem::path& path) {
+Mask LoadMask(const std::filesystem::path& path, int expected_width, int expected_height) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "mask image not found");
   const std::string bytes = ReadFileText(path);
   if (!HasPngSignature(bytes)) throw InputError(file, 0, "", "mask image is not a PNG file");
   // 8-bit gray (what BOP writes) as is; any other PNG: non-zero where a colour channel is.
-  DecodedPng png = DecodePngAs(bytes, file, "mask image", SPNG_FMT_G8, SPNG_FMT_RGBA16);
+  DecodedPng png = DecodePngAs(bytes, file, "mask image", SPNG_FMT_G8, SPNG_FMT_RGBA16,
+                               expected_width, expected_height);
   Mask out;
   out.width = png.width;
   out.height = png.height;
@@ -387,20 +390,21 @@ void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image) {
 
 std::string EncodeRgbPng(const RgbImage& image) { return EncodeRgb(image, -1, "EncodeRgbPng"); }
 
-RgbImage LoadRgbImage(const std::filesystem::path& path) {
+RgbImage LoadRgbImage(const std::filesystem::path& path, int expected_width, int expected_height) {
   const std::string file = path.string();
   if (!std::filesystem::exists(path)) throw InputError(file, 0, "", "image not found");
   const std::string bytes = ReadFileText(path);
   if (HasPngSignature(bytes)) {
-    DecodedPng png = DecodePngAs(bytes, file, "image", SPNG_FMT_RGB8, SPNG_FMT_RGB8);
+    DecodedPng png = DecodePngAs(bytes, file, "image", SPNG_FMT_RGB8, SPNG_FMT_RGB8, expected_width,
+                                 expected_height);
     RgbImage out;
     out.width = png.width;
     out.height = png.height;
     out.data = std::move(png.bytes);
     return out;
   }
-  if (HasJpegSignature(bytes)) return DecodeJpegRgb(bytes, file);
-  if (HasTiffSignature(bytes)) return DecodeTiffRgb(bytes, file);
+  if (HasJpegSignature(bytes)) return DecodeJpegRgb(bytes, file, expected_width, expected_height);
+  if (HasTiffSignature(bytes)) return DecodeTiffRgb(bytes, file, expected_width, expected_height);
   throw InputError(file, 0, "", "image is not a PNG, JPEG or TIFF file");
 }
 

@@ -19,7 +19,9 @@ struct DepthImage {
 
 // Reads a 16-bit single-channel depth image and converts it to mm as
 // bop_toolkit does: float32(raw) * float32(depth_scale). Throws InputError for a
-// missing file, a non-16-bit image or (when expected_* > 0) a size mismatch.
+// missing file, a non-16-bit image or a header size (checked before any pixel buffer is
+// allocated) over the readers' caps or (when expected_* > 0) not the expected one: field
+// "width" or "height".
 DepthImage LoadDepthImage(const std::filesystem::path& path, double depth_scale,
                           int expected_width = 0, int expected_height = 0);
 
@@ -37,7 +39,10 @@ struct Mask {
   int height = 0;
   std::vector<std::uint8_t> data;
 };
-Mask LoadMask(const std::filesystem::path& path);
+// InputError (field "width" or "height") when the PNG header's size is over the readers' caps
+// (16384 a side, 32 Mpx) or, with expected_* > 0, not the image size: checked before any pixel
+// buffer is allocated.
+Mask LoadMask(const std::filesystem::path& path, int expected_width = 0, int expected_height = 0);
 // The tight box of the mask's non-zero pixels as [x, y, width, height] (COCO's and BOP's bbox
 // layout, whole pixels); false, and box untouched, when the mask has none.
 bool MaskBbox(const Mask& m, double box[4]);
@@ -63,7 +68,10 @@ void SaveRgbPng(const std::filesystem::path& path, const RgbImage& image);
 // level 1): the report's overlay images.
 std::string EncodeRgbPng(const RgbImage& image);
 // A PNG, JPEG or TIFF image as 8-bit RGB (gray as three equal channels, 16-bit PNG and TIFF
-// samples cut to their high byte). InputError, with nothing printed, for anything else.
-RgbImage LoadRgbImage(const std::filesystem::path& path);
+// samples cut to their high byte). InputError, with nothing printed, for anything else, and
+// (field "width" or "height", before any pixel buffer is allocated) for a header size over the
+// readers' caps (16384 a side, 32 Mpx) or, with expected_* > 0, not the expected one.
+RgbImage LoadRgbImage(const std::filesystem::path& path, int expected_width = 0,
+                      int expected_height = 0);
 
 }  // namespace bopeval

@@ -116,6 +116,25 @@ void JpegMessage(j_common_ptr cinfo, int msg_level) {
 
 }  // namespace
 
+void CheckImageHeaderSize(const std::string& file, const char* what, long long width,
+                          long long height, int expected_width, int expected_height) {
+  const auto fail = [&](const char* field, const std::string& why) {
+    throw InputError(file, 0, field,
+                     fmt::format("{} header says {}x{}: {}", what, width, height, why));
+  };
+  const std::string expected = fmt::format("{}x{}", expected_width, expected_height);
+  if (expected_width > 0 && width != expected_width)
+    fail("width", fmt::format("width is not the dataset's image size {}", expected));
+  if (expected_height > 0 && height != expected_height)
+    fail("height", fmt::format("height is not the dataset's image size {}", expected));
+  if (width <= 0 || width > kMaxImageSide)
+    fail("width", fmt::format("width is not 1 to {} pixels", kMaxImageSide));
+  if (height <= 0 || height > kMaxImageSide)
+    fail("height", fmt::format("height is not 1 to {} pixels", kMaxImageSide));
+  if (width * height > kMaxImagePixels)
+    fail("height", fmt::format("more than {} pixels", kMaxImagePixels));
+}
+
 bool HasPngSignature(const std::string& bytes) {
   static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   return bytes.size() >= 8 && std::memcmp(bytes.data(), kPng, 8) == 0;
@@ -127,7 +146,8 @@ bool HasJpegSignature(const std::string& bytes) {
          static_cast<unsigned char>(bytes[2]) == 0xFF;
 }
 
-RgbImage DecodeJpegRgb(const std::string& bytes, const std::string& file) {
+RgbImage DecodeJpegRgb(const std::string& bytes, const std::string& file, int expected_width,
+                       int expected_height) {
   jpeg_decompress_struct cinfo;
   JpegError err;
   cinfo.err = jpeg_std_error(&err.mgr);
@@ -147,9 +167,12 @@ RgbImage DecodeJpegRgb(const std::string& bytes, const std::string& file) {
     jpeg_destroy_decompress(&cinfo);
     throw InputError(file, 0, "", "cannot decode image: CMYK JPEG is not an RGB image");
   }
-  if (cinfo.image_width > (1u << 15) || cinfo.image_height > (1u << 15)) {
+  try {  // before jpeg_start_decompress allocates its row buffers
+    CheckImageHeaderSize(file, "image", cinfo.image_width, cinfo.image_height, expected_width,
+                         expected_height);
+  } catch (...) {
     jpeg_destroy_decompress(&cinfo);
-    throw InputError(file, 0, "", "cannot decode image: larger than 32768 pixels a side");
+    throw;
   }
   cinfo.out_color_space = JCS_RGB;  // gray and YCbCr alike, as OpenCV's IMREAD_COLOR
   jpeg_start_decompress(&cinfo);
@@ -203,13 +226,14 @@ struct MemoryTiff {
   static void Unmap(thandle_t, tdata_t, toff_t) {}
 };
 
-// An open TIFF and its image size, checked (1 to 32768 pixels a side).
+// An open TIFF and its image size, checked (CheckImageHeaderSize).
 struct OpenedTiff {
   std::unique_ptr<TIFF, decltype(&TIFFClose)> tif{nullptr, &TIFFClose};
   std::uint32_t w = 0, h = 0;
 };
 
-OpenedTiff OpenTiff(MemoryTiff* m, const std::string& file, const char* what) {
+OpenedTiff OpenTiff(MemoryTiff* m, const std::string& file, const char* what, int expected_width,
+                    int expected_height) {
   SilenceLibtiff();
   OpenedTiff t;
   t.tif.reset(TIFFClientOpen(file.c_str(), "rm", m, MemoryTiff::Read, MemoryTiff::Write,
@@ -219,8 +243,7 @@ OpenedTiff OpenTiff(MemoryTiff* m, const std::string& file, const char* what) {
     throw InputError(file, 0, "", fmt::format("cannot decode {}: not a readable TIFF", what));
   TIFFGetField(t.tif.get(), TIFFTAG_IMAGEWIDTH, &t.w);
   TIFFGetField(t.tif.get(), TIFFTAG_IMAGELENGTH, &t.h);
-  if (t.w == 0 || t.h == 0 || t.w > (1u << 15) || t.h > (1u << 15))
-    throw InputError(file, 0, "", fmt::format("cannot decode {}: TIFF size {}x{}", what, t.w, t.h));
+  CheckImageHeaderSize(file, what, t.w, t.h, expected_width, expected_height);
   return t;
 }
 
@@ -233,9 +256,10 @@ bool HasTiffSignature(const std::string& bytes) {
          (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && (b[3] == 42 || b[3] == 43));
 }
 
-RgbImage DecodeTiffRgb(const std::string& bytes, const std::string& file) {
+RgbImage DecodeTiffRgb(const std::string& bytes, const std::string& file, int expected_width,
+                       int expected_height) {
   MemoryTiff m{&bytes};
-  const OpenedTiff t = OpenTiff(&m, file, "image");
+  const OpenedTiff t = OpenTiff(&m, file, "image", expected_width, expected_height);
   TIFF* const tif = t.tif.get();
   const std::uint32_t w = t.w, h = t.h;
   // libtiff's RGBA interface reads any photometric, bit depth and layout it supports.
@@ -254,9 +278,10 @@ RgbImage DecodeTiffRgb(const std::string& bytes, const std::string& file) {
   return out;
 }
 
-TiffDepth DecodeTiffDepth(const std::string& bytes, const std::string& file) {
+TiffDepth DecodeTiffDepth(const std::string& bytes, const std::string& file, int expected_width,
+                          int expected_height) {
   MemoryTiff m{&bytes};
-  const OpenedTiff t = OpenTiff(&m, file, "depth image");
+  const OpenedTiff t = OpenTiff(&m, file, "depth image", expected_width, expected_height);
   TIFF* const tif = t.tif.get();
   const std::uint32_t w = t.w, h = t.h;
   std::uint16_t spp = 1, bits = 0, format = SAMPLEFORMAT_UINT;

@@ -3,9 +3,14 @@
 
 #include <gtest/gtest.h>
 #include <spng.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -336,6 +341,211 @@ TEST(DepthImage, RowsMatchTheWholeImageForEveryFilter) {
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   }
   EXPECT_THROW(LoadDepthImageRows(dir / "missing.png", 0.1, w, h, 0, h, &rows), InputError);
+}
+
+// ---- Image sizes from the header (QA: a 69-byte PNG, a 675-byte JPEG or a 210-byte TIFF
+// saying 32768 x 32768 made the readers allocate gigabytes before failing).
+
+std::uint32_t Crc32(const std::string& s) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : s) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+std::string Be32(std::uint32_t v) {
+  return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+          static_cast<char>(v)};
+}
+// A PNG of signature, IHDR and IEND only (no pixel data): what a header alone asks for.
+std::string PngHeaderOnly(std::uint32_t w, std::uint32_t h, int bit_depth, int color_type) {
+  auto chunk = [](const std::string& type, const std::string& data) {
+    return Be32(static_cast<std::uint32_t>(data.size())) + type + data + Be32(Crc32(type + data));
+  };
+  const std::string ihdr = Be32(w) + Be32(h) + static_cast<char>(bit_depth) +
+                           static_cast<char>(color_type) + std::string(3, '\0');
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IEND", "");
+}
+// A small JPEG by OpenCV with its SOF0 frame saying w x h.
+std::string JpegSaying(std::uint16_t w, std::uint16_t h) {
+  std::vector<unsigned char> buf;
+  EXPECT_TRUE(cv::imencode(".jpg", cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3)), buf));
+  std::string b(buf.begin(), buf.end());
+  for (size_t i = 2; i + 9 < b.size(); ++i)
+    if (static_cast<unsigned char>(b[i]) == 0xFF && static_cast<unsigned char>(b[i + 1]) == 0xC0) {
+      b[i + 5] = static_cast<char>(h >> 8), b[i + 6] = static_cast<char>(h);
+      b[i + 7] = static_cast<char>(w >> 8), b[i + 8] = static_cast<char>(w);
+      return b;
+    }
+  ADD_FAILURE() << "no SOF0";
+  return b;
+}
+// A small little-endian TIFF by OpenCV (float32 depth or 8-bit RGB) with its ImageWidth and
+// ImageLength saying w x h.
+std::string TiffSaying(const std::filesystem::path& dir, const cv::Mat& m, std::uint16_t w,
+                       std::uint16_t h) {
+  const std::filesystem::path f = dir / "small.tif";
+  EXPECT_TRUE(cv::imwrite(f.string(), m));
+  std::string b = ReadFileText(f);
+  std::filesystem::remove(f);
+  EXPECT_EQ(b.substr(0, 2), "II");
+  auto u16 = [&](size_t at) {
+    return static_cast<unsigned>(static_cast<unsigned char>(b[at])) |
+           (static_cast<unsigned>(static_cast<unsigned char>(b[at + 1])) << 8);
+  };
+  const size_t ifd = u16(4) | (static_cast<size_t>(u16(6)) << 16);
+  int patched = 0;
+  for (unsigned e = 0; e < u16(ifd); ++e) {
+    const size_t at = ifd + 2 + 12 * e;
+    const unsigned tag = u16(at), type = u16(at + 2);
+    if (tag != 256 && tag != 257) continue;
+    const std::uint16_t v = tag == 256 ? w : h;
+    std::memset(&b[at + 8], 0, 4);
+    b[at + 8] = static_cast<char>(v & 0xFF);
+    b[at + 9] = static_cast<char>(v >> 8);
+    EXPECT_TRUE(type == 3 || type == 4);
+    ++patched;
+  }
+  EXPECT_EQ(patched, 2);
+  return b;
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kLimitAddressSpace = false;  // ASan reserves terabytes of shadow memory
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+constexpr bool kLimitAddressSpace = false;
+#else
+constexpr bool kLimitAddressSpace = true;
+#endif
+#else
+constexpr bool kLimitAddressSpace = true;
+#endif
+
+// Runs load in a child whose address space may grow by at most 256 MB over the parent's:
+// 0 when it threw the header's InputError (field `field`, the file named, "header says" in
+// the message, one line), 3 for bad_alloc (it tried to allocate the header's size), 4 for
+// anything else (accepted, another error).
+int HeaderRefusalInLimitedChild(const std::function<void()>& load, const std::string& file,
+                                const std::string& field) {
+  long pages = 0;
+  std::ifstream("/proc/self/statm") >> pages;
+  const rlim_t limit = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE) + (256u << 20);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (kLimitAddressSpace) {
+      const rlimit rl{limit, limit};
+      ::setrlimit(RLIMIT_AS, &rl);
+    }
+    int code = 4;
+    try {
+      load();
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      if (e.field() == field && e.file() == file && what.find("header says") != std::string::npos &&
+          what.find('\n') == std::string::npos)
+        code = 0;
+    } catch (const std::bad_alloc&) {
+      code = 3;
+    } catch (...) {
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 100 + WTERMSIG(status);
+}
+
+TEST(ImageHeaders, HugeHeadersAreRefusedBeforeAllocating) {
+  const test_support::TempDir dir("image_headers");
+  auto put = [&](const std::string& name, const std::string& bytes) {
+    WriteFileAtomic(dir / name, bytes);
+    return (dir / name).string();
+  };
+  const std::string depth_png = put("depth.png", PngHeaderOnly(32768, 32768, 16, 0));
+  const std::string depth_tif = put(
+      "depth.tif", TiffSaying(dir.path(), cv::Mat(4, 4, CV_32FC1, cv::Scalar(1.5)), 32768, 32768));
+  const std::string rgb_png = put("rgb.png", PngHeaderOnly(32768, 32768, 8, 2));
+  const std::string rgb_jpg = put("rgb.jpg", JpegSaying(30000, 30000));
+  const std::string rgb_tif = put(
+      "rgb.tif", TiffSaying(dir.path(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)), 32768, 32768));
+  const std::string mask_rgb = put("mask.png", PngHeaderOnly(32768, 32768, 8, 2));
+  const std::string mask_gray = put("mask_g.png", PngHeaderOnly(32768, 32768, 8, 0));
+  EXPECT_LT(ReadFileText(depth_tif).size(), 1000u);
+  EXPECT_LT(ReadFileText(rgb_jpg).size(), 1000u);
+  DepthImage rows;
+  struct Case {
+    std::string name;
+    std::function<void()> load;
+    std::string file;
+  };
+  const std::vector<Case> cases = {
+      // With the dataset's size (the callers that have one) ...
+      {"depth png 640x480", [&] { LoadDepthImage(depth_png, 1.0, 640, 480); }, depth_png},
+      {"depth tif 640x480", [&] { LoadDepthImage(depth_tif, 1.0, 640, 480); }, depth_tif},
+      {"depth tif rows", [&] { LoadDepthImageRows(depth_tif, 1.0, 640, 480, 0, 480, &rows); },
+       depth_tif},
+      {"depth png rows", [&] { LoadDepthImageRows(depth_png, 1.0, 640, 480, 0, 480, &rows); },
+       depth_png},
+      {"rgb png 640x480", [&] { LoadRgbImage(rgb_png, 640, 480); }, rgb_png},
+      {"rgb jpg 640x480", [&] { LoadRgbImage(rgb_jpg, 640, 480); }, rgb_jpg},
+      {"rgb tif 640x480", [&] { LoadRgbImage(rgb_tif, 640, 480); }, rgb_tif},
+      {"mask rgb 640x480", [&] { LoadMask(mask_rgb, 640, 480); }, mask_rgb},
+      // ... and without one: the caps (16384 a side, 32 Mpx).
+      {"depth png", [&] { LoadDepthImage(depth_png, 1.0); }, depth_png},
+      {"depth tif", [&] { LoadDepthImage(depth_tif, 1.0); }, depth_tif},
+      {"depth tif rows any size", [&] { LoadDepthImageRows(depth_tif, 1.0, 0, 0, 0, 1, &rows); },
+       depth_tif},
+      {"rgb png", [&] { LoadRgbImage(rgb_png); }, rgb_png},
+      {"rgb jpg", [&] { LoadRgbImage(rgb_jpg); }, rgb_jpg},
+      {"rgb tif", [&] { LoadRgbImage(rgb_tif); }, rgb_tif},
+      {"mask rgb", [&] { LoadMask(mask_rgb); }, mask_rgb},
+      {"mask gray", [&] { LoadMask(mask_gray); }, mask_gray},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(HeaderRefusalInLimitedChild(c.load, c.file, "width"), 0);
+  }
+}
+
+// The size the caller expects (the dataset's image size): another one is refused from the
+// header, naming the field; the right one is read. The caps hold for a header within 16384 a
+// side too (16384 x 16384 is more than 32 Mpx).
+TEST(ImageHeaders, SizeOtherThanExpectedIsRefused) {
+  const test_support::TempDir dir("image_sizes");
+  Mask mask{320, 240, std::vector<std::uint8_t>(320 * 240, 0)};
+  mask.data[1000] = 1;
+  SaveMaskPng(dir / "m.png", mask);
+  SaveRgbPng(dir / "rgb.png", RgbImage{320, 240, std::vector<std::uint8_t>(320 * 240 * 3, 9)});
+  SaveDepthPng(dir / "d.png", DepthImage{320, 240, std::vector<float>(320 * 240, 1.0f)}, 1.0);
+  EXPECT_EQ(LoadMask(dir / "m.png", 320, 240).data, mask.data);
+  EXPECT_EQ(LoadRgbImage(dir / "rgb.png", 320, 240).width, 320);
+  EXPECT_EQ(LoadDepthImage(dir / "d.png", 1.0, 320, 240).height, 240);
+  const std::pair<std::function<void()>, std::string> cases[] = {
+      {[&] { LoadMask(dir / "m.png", 640, 480); }, "width"},
+      {[&] { LoadMask(dir / "m.png", 320, 480); }, "height"},
+      {[&] { LoadRgbImage(dir / "rgb.png", 640, 480); }, "width"},
+      {[&] { LoadDepthImage(dir / "d.png", 1.0, 320, 480); }, "height"}};
+  for (const auto& [load, field] : cases) {
+    try {
+      load();
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), field);
+      EXPECT_NE(std::string(e.what()).find("header says 320x240"), std::string::npos) << e.what();
+    }
+  }
+  WriteFileAtomic(dir / "big.png", PngHeaderOnly(16384, 16384, 8, 0));
+  try {
+    LoadMask(dir / "big.png");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "height");
+    EXPECT_NE(std::string(e.what()).find("more than 33554432 pixels"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
