@@ -226,7 +226,10 @@ std::vector<OverlayImage> DrawOverlays(const EvalRun* run_ptr, const ResultFileN
 
   for (const ImageScore& s : ranked) {
     const fs::path rgb_path = paths.Rgb(s.scene_id, s.im_id);
-    RgbImage image = LoadRgbImage(rgb_path);  // InputError naming the file when unreadable
+    // InputError naming the file when unreadable or (from its header, before decoding) not of
+    // the scene's image size.
+    const SensorLayout layout = data.params.Layout(s.scene_id);
+    RgbImage image = LoadRgbImage(rgb_path, layout.im_width, layout.im_height);
 
     const SceneData& sd = data.scenes.at(s.scene_id);
     const CameraInfo& cam = sd.camera.at(s.im_id);
