@@ -1,8 +1,15 @@
 #include "core/numeric.h"
 
+#include <algorithm>
 #include <limits>
 
 namespace bopeval {
+
+namespace {
+// numpy's reduction buffer (NPY_BUFSIZE, np.getbufsize()): the most values one call of the
+// add loop, and so one pairwise sum, sees.
+constexpr std::size_t kNumpyBufferSize = 8192;
+}  // namespace
 
 double NumpyPairwiseSum(const double* a, std::size_t n) {
   if (n < 8) {
@@ -26,9 +33,16 @@ double NumpyPairwiseSum(const double* a, std::size_t n) {
   return NumpyPairwiseSum(a, n2) + NumpyPairwiseSum(a + n2, n - n2);
 }
 
+double NumpySum(const double* a, std::size_t n) {
+  double out = 0.0;  // add's identity, as np.add.reduce without initial= (-0.0 sums to 0.0)
+  for (std::size_t i = 0; i < n; i += kNumpyBufferSize)
+    out += NumpyPairwiseSum(a + i, std::min(kNumpyBufferSize, n - i));
+  return out;
+}
+
 double NumpyMean(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  return NumpyPairwiseSum(v.data(), v.size()) / static_cast<double>(v.size());
+  return NumpySum(v.data(), v.size()) / static_cast<double>(v.size());
 }
 
 }  // namespace bopeval

@@ -320,7 +320,7 @@ void AggregateBop24(Bop24TypeScores* t, Bop24Means means) {
   if (means == Bop24Means::kNumpy || per_obj.empty()) {
     t->map = NumpyMean(per_obj);  // NaN when empty, as np.mean([]) and pandas
   } else {
-    t->map = NumpyPairwiseSum(filled.data(), filled.size()) / static_cast<double>(per_obj.size());
+    t->map = NumpySum(filled.data(), filled.size()) / static_cast<double>(per_obj.size());
   }
 }
 

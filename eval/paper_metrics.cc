@@ -222,7 +222,7 @@ VocapResult VocapAuc(const std::vector<double>& errors_m, double max_m) {
   std::vector<double> terms;
   for (size_t i = 1; i < x.size(); ++i)
     if (x[i] != x[i - 1]) terms.push_back((x[i] - x[i - 1]) * y[i]);
-  r.auc = NumpyPairwiseSum(terms.data(), terms.size()) * (1.0 / max_m);
+  r.auc = NumpySum(terms.data(), terms.size()) * (1.0 / max_m);
   return r;
 }
 
