@@ -134,7 +134,14 @@ void Repair(const fs::path& parts, unsigned flags, const Run& run) {
         m["images"] = u.images;
       }
     }
-    WriteFileAtomic(mfile, m.dump());
+    // A file name that is not UTF-8 cannot go into JSON: leave that manifest unrepaired.
+    std::string text;
+    try {
+      text = m.dump();
+    } catch (const Json::type_error&) {
+      continue;
+    }
+    WriteFileAtomic(mfile, text);
   }
 }
 
