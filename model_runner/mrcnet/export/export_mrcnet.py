@@ -211,21 +211,24 @@ def export_all(net, dataset, objects, out_dir, layouts, batch_sizes, opset, extr
     return written
 
 
-def load_checkpoint(net, path):
-    ck = torch.load(path, map_location='cpu')
-    sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
-    sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
-    net.load_state_dict(sd, strict=True)
-
-
-def checkpoint_mismatch(net, path):
-    """'' when the checkpoint's tensors have the names and shapes of net, else the first
-    difference in words (before anything is written)."""
-    ck = torch.load(path, map_location='cpu')
+def state_dict_of(ck):
+    """The state_dict of a loaded checkpoint: its 'network' entry (or the object itself), with
+    DataParallel's 'module.' prefixes dropped; None when it is not a dict of tensors."""
     sd = ck['network'] if isinstance(ck, dict) and 'network' in ck else ck
     if not isinstance(sd, dict):
+        return None
+    return {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
+
+
+def load_checkpoint(net, path):
+    net.load_state_dict(state_dict_of(torch.load(path, map_location='cpu')), strict=True)
+
+
+def checkpoint_mismatch(net, sd):
+    """'' when the state_dict's tensors have the names and shapes of net, else the first
+    difference in words (before anything is written)."""
+    if sd is None:
         return 'not a state_dict or a checkpoint with a "network" entry'
-    sd = {k[len('module.'):] if k.startswith('module.') else k: v for k, v in sd.items()}
     want = net.state_dict()
     for k, v in want.items():
         if k not in sd:
@@ -237,10 +240,9 @@ def checkpoint_mismatch(net, path):
     return f'unexpected tensor {extra[0]}' if extra else ''
 
 
-def checkpoint_meta(path):
-    """The 'bopeval' entry of a checkpoint written by train/train_mrcnet.py (widths, input size,
-    bins, objects, fov mode, perspective correction); None for an official checkpoint."""
-    ck = torch.load(path, map_location='cpu')
+def checkpoint_meta(ck):
+    """The 'bopeval' entry of a loaded checkpoint written by train/train_mrcnet.py (widths,
+    input size, bins, objects, fov mode, perspective correction); None for an official one."""
     return ck.get('bopeval') if isinstance(ck, dict) else None
 
 
@@ -544,7 +546,8 @@ def main():
         ap.error(f'--input-size: a positive multiple of 32, got {a.input_size}')
     if not os.path.isfile(a.checkpoint):
         ap.error(f'--checkpoint {a.checkpoint}: not found')
-    meta = checkpoint_meta(a.checkpoint)
+    ck = torch.load(a.checkpoint, map_location='cpu')  # once: meta, shape check and weights
+    meta = checkpoint_meta(ck)
     extra, depth_range = None, None
     if meta:  # a bopeval-trained checkpoint: its own widths, objects, bins and input switches
         obj_list = list(meta['obj_ids'])
@@ -566,11 +569,12 @@ def main():
         if o not in obj_list:
             ap.error(f'object {o} is not an object of {a.dataset}: {obj_list}')
     net = MRCNet(wd).eval()
-    mismatch = checkpoint_mismatch(net, a.checkpoint)
+    sd = state_dict_of(ck)
+    mismatch = checkpoint_mismatch(net, sd)
     if mismatch:
         ap.error(f'{a.checkpoint}: {mismatch} (K = {wd.n_rot}, input size {wd.input_size}, '
                  f'{len(obj_list)} objects; see --num-rotation-bins, --input-size)')
-    load_checkpoint(net, a.checkpoint)
+    net.load_state_dict(sd, strict=True)
     layouts = ['monolithic', 'split'] if a.layout == 'both' else [a.layout]
     bs = [int(v) for v in a.batch_sizes.split(',')]
     written = export_all(net, a.dataset, objects, a.out, layouts, bs, a.opset,
