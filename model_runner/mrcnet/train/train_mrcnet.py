@@ -118,21 +118,25 @@ def stack_samples(items):
     return {n: np.stack([it[n] for it in items]) for n in ARRAYS}
 
 
-def step_instances(seed, step, n, batch):
-    """The instances of one step, sorted: a function of (seed, step) only (exact resume)."""
+def step_instances(seed, step, obj_index, batch):
+    """The instances of one step, a function of (seed, step) only (exact resume), ordered by
+    object, then by index (each object's rows contiguous for its decoder)."""
+    n = len(obj_index)
     rs = np.random.RandomState([seed & 0xffffffff, step & 0xffffffff, 0x6d72636e])
-    return np.sort(rs.choice(n, size=batch, replace=n < batch))
+    idx = rs.choice(n, size=batch, replace=n < batch)
+    return idx[np.lexsort((idx, obj_index[idx]))]
 
 
 class StepBatches(torch.utils.data.Sampler):
     """Index lists of steps first..steps-1 (for a DataLoader's batch_sampler)."""
 
-    def __init__(self, seed, first, steps, n, batch):
-        self.seed, self.first, self.steps, self.n, self.batch = seed, first, steps, n, batch
+    def __init__(self, seed, first, steps, obj_index, batch):
+        self.seed, self.first, self.steps, self.batch = seed, first, steps, batch
+        self.obj_index = obj_index
 
     def __iter__(self):
         for s in range(self.first, self.steps):
-            yield step_instances(self.seed, s, self.n, self.batch).tolist()
+            yield step_instances(self.seed, s, self.obj_index, self.batch).tolist()
 
     def __len__(self):
         return self.steps - self.first
@@ -316,8 +320,7 @@ class Trainer:
         # The crops and the renders through the backbone in one pass (one call per layer and
         # per object decoder instead of two; the same values: BatchNorm normalises runs of 4).
         nc = x['img4'].shape[0]
-        both_groups = [(obj, a0, b0) for obj, a0, b0 in groups]
-        both_groups += [(obj, nc + a0, nc + b0) for obj, a0, b0 in groups]
+        both_groups = groups + [(obj, nc + a0, nc + b0) for obj, a0, b0 in groups]
         feats, masks = features_x4(net, torch.cat([x['img4'], x['render4']], 0), both_groups)
         r4, s4, mask = feats[:nc], feats[nc:], masks[:nc]
         rot, z, xy, r8, r16 = net.stage1_heads(r4, fov)
@@ -416,7 +419,6 @@ def main(argv=None):
         prior_s = ck['train_state'].get('train_s', 0.0)
 
     end = min(a.steps, a.stop_after) if a.stop_after > 0 else a.steps
-    n = len(src)
     obj_index = src.obj_index
     on_the_fly = not isinstance(src, CachedSamples)
     if on_the_fly:
@@ -424,7 +426,7 @@ def main(argv=None):
         extra = dict(worker_init_fn=worker_init_fn, persistent_workers=True,
                      prefetch_factor=2) if a.workers > 0 else {}
         loader = torch.utils.data.DataLoader(
-            src, batch_sampler=StepBatches(a.seed, first, end, n, a.batch),
+            src, batch_sampler=StepBatches(a.seed, first, end, obj_index, a.batch),
             num_workers=a.workers, collate_fn=stack_samples, **extra)
         batches = iter(loader)
     tty = sys.stderr.isatty()
@@ -432,15 +434,12 @@ def main(argv=None):
     t0 = time.time()
     crops = 0
     for step in range(first, end):
-        idx = step_instances(a.seed, step, n, a.batch)
+        idx = step_instances(a.seed, step, obj_index, a.batch)
         b = next(batches) if on_the_fly else src.batch(idx)
-        # Stable order by object (the batch is already sorted by instance index).
-        order = np.argsort(obj_index[idx], kind='stable')
-        b = {k: v[order] for k, v in b.items()}
         lr = tr.lr_at(step)
         for pg in tr.opt.param_groups:
             pg['lr'] = lr
-        losses = tr.losses(b, obj_index[idx][order])
+        losses = tr.losses(b, obj_index[idx])
         loss = sum(LOSS_WEIGHTS[k] * v for k, v in losses.items())
         tr.opt.zero_grad(set_to_none=True)
         loss.backward()
