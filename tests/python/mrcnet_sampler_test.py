@@ -70,21 +70,27 @@ def to_lmo_layout(src, dst):
                 shutil.copyfile(path, out)
 
 
+def split_and_cache(cls):
+    """A test class's folder (cls.out) with a small synth train_pbr split (cls.png) and its
+    mrcnet-samples cache (cls.cache_dir; arrays cls.cache, samples.json cls.cache_meta)."""
+    out_root = os.environ["BOPEVAL_TEST_OUT"]
+    os.makedirs(out_root, exist_ok=True)
+    cls.out = tempfile.mkdtemp(dir=out_root)
+    run_cli("synth", "--out", os.path.join(cls.out, "synth"), "--split", "train_pbr",
+            "--random-appearance", "--scenes", "2", "--images", "3", "-q")
+    cls.png = os.path.join(cls.out, "synth", "synth")
+    cls.cache_dir = os.path.join(cls.out, "cache")
+    run_cli("mrcnet-samples", "--dataset-dir", cls.png, "--out", cls.cache_dir,
+            "--rotation-bins", str(K), "--seed", str(SEED), "-q")
+    cls.cache = {n: np.load(os.path.join(cls.cache_dir, n + ".npy")) for n in NAMES}
+    cls.cache_meta = load_json(os.path.join(cls.cache_dir, "samples.json"))
+
+
 class SamplerTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        out_root = os.environ["BOPEVAL_TEST_OUT"]
-        os.makedirs(out_root, exist_ok=True)
-        cls.out = tempfile.mkdtemp(dir=out_root)
-        run_cli("synth", "--out", os.path.join(cls.out, "synth"), "--split", "train_pbr",
-                "--random-appearance", "--scenes", "2", "--images", "3", "-q")
-        cls.png = os.path.join(cls.out, "synth", "synth")
-        cls.cache_dir = os.path.join(cls.out, "cache")
-        run_cli("mrcnet-samples", "--dataset-dir", cls.png, "--out", cls.cache_dir,
-                "--rotation-bins", str(K), "--seed", str(SEED), "-q")
-        cls.cache = {n: np.load(os.path.join(cls.cache_dir, n + ".npy")) for n in NAMES}
-        cls.cache_meta = load_json(os.path.join(cls.cache_dir, "samples.json"))
+        split_and_cache(cls)
         cls.sampler = bopeval.MrcNetSampler(cls.png, "train_pbr", **OPTIONS)
 
     @classmethod
@@ -225,17 +231,7 @@ class BopSplitSamplesTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        out_root = os.environ["BOPEVAL_TEST_OUT"]
-        os.makedirs(out_root, exist_ok=True)
-        cls.out = tempfile.mkdtemp(dir=out_root)
-        run_cli("synth", "--out", os.path.join(cls.out, "synth"), "--split", "train_pbr",
-                "--random-appearance", "--scenes", "2", "--images", "3", "-q")
-        cls.png = os.path.join(cls.out, "synth", "synth")
-        cache_dir = os.path.join(cls.out, "cache")
-        run_cli("mrcnet-samples", "--dataset-dir", cls.png, "--out", cache_dir,
-                "--rotation-bins", str(K), "--seed", str(SEED), "-q")
-        cls.cache = {n: np.load(os.path.join(cache_dir, n + ".npy")) for n in NAMES}
-        cls.cache_meta = load_json(os.path.join(cache_dir, "samples.json"))
+        split_and_cache(cls)
         if Image is not None:
             cls.lmo = os.path.join(cls.out, "lmo")
             to_lmo_layout(cls.png, cls.lmo)
